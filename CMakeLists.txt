@@ -1,0 +1,43 @@
+cmake_minimum_required(VERSION 3.18)
+project(mccd VERSION 0.1.0 LANGUAGES CXX)
+
+# Options (SPEC STYLE habit 9): the optional OMPL planner and the C++ tests.
+option(MCCD_WITH_OMPL "Build the OMPL-based alternative planner (ON when OMPL is found)" ON)
+option(MCCD_BUILD_TESTS "Build the standalone doctest executable" ON)
+option(MCCD_BUILD_PYTHON "Build the pybind11 module mccd._core" OFF)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+
+# Warnings live on a private interface target so they never leak to users.
+add_library(mccd_warnings INTERFACE)
+target_compile_options(mccd_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)
+
+set(MCCD_HAVE_OMPL OFF)
+if(MCCD_WITH_OMPL)
+  find_package(ompl QUIET)
+  if(ompl_FOUND OR OMPL_FOUND)
+    set(MCCD_HAVE_OMPL ON)
+    message(STATUS "mccd: OMPL ${OMPL_VERSION} found, building the OMPL planner")
+  else()
+    message(STATUS "mccd: OMPL not found, building without it")
+  endif()
+endif()
+
+add_subdirectory(cpp)
+
+if(MCCD_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests/cpp)
+endif()
+
+if(MCCD_BUILD_PYTHON)
+  add_subdirectory(bindings)
+endif()

@@ -1,0 +1,52 @@
+# Every target does its own set-up on a fresh Debian machine.
+SHELL := /bin/bash
+VENV ?= .venv
+PY := $(VENV)/bin/python
+APT_PACKAGES := libeigen3-dev libompl-dev doctest-dev \
+                libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
+SCENARIO ?= scenarios/paper_case2.toml
+JOBS ?= 2
+
+.PHONY: run test test-cpp test-python test-no-ompl deps venv install bench clean
+
+run: install
+	$(VENV)/bin/mccd check $(SCENARIO)
+
+test: test-cpp test-python
+
+deps:
+	@missing=""; for p in $(APT_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \
+	if [ -n "$$missing" ]; then \
+	  echo "installing Debian packages:$$missing"; \
+	  SUDO=$$( [ "$$(id -u)" = 0 ] || echo sudo ); \
+	  $$SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $$SUDO apt-get install -y -qq $$missing; \
+	fi
+
+$(PY):
+	python3 -m venv $(VENV)
+	$(PY) -m pip install -q --upgrade pip
+
+venv: deps $(PY)
+	$(PY) -m pip install -q "scikit-build-core>=0.10" "pybind11>=2.12" "cmake>=3.18" ninja
+
+install: venv
+	$(PY) -m pip install -q --no-build-isolation ".[test]"
+
+test-cpp: venv
+	$(VENV)/bin/cmake -S . -B build/cpp -G Ninja -DMCCD_BUILD_TESTS=ON -DCMAKE_BUILD_TYPE=Release
+	$(VENV)/bin/cmake --build build/cpp -j $(JOBS)
+	cd build/cpp && ../../$(VENV)/bin/ctest --output-on-failure
+
+test-no-ompl: venv
+	$(VENV)/bin/cmake -S . -B build/cpp-no-ompl -G Ninja -DMCCD_WITH_OMPL=OFF -DMCCD_BUILD_TESTS=ON -DCMAKE_BUILD_TYPE=Release
+	$(VENV)/bin/cmake --build build/cpp-no-ompl -j $(JOBS)
+	cd build/cpp-no-ompl && ../../$(VENV)/bin/ctest --output-on-failure
+
+test-python: install
+	$(PY) -m pytest -q
+
+bench: install
+	$(PY) benchmarks/bench_step_check.py
+
+clean:
+	rm -rf build

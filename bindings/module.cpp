@@ -1,0 +1,22 @@
+// mccd._core: the compiled core. Each bind_* call adds one C++ module; errors come first so
+// every later binding can rely on the exception translation.
+#include <pybind11/pybind11.h>
+
+#include "mccd/core/build_info.hpp"
+
+namespace py = pybind11;
+
+void bind_errors(py::module_& m);
+void bind_geometry(py::module_& m);
+void bind_deformation(py::module_& m);
+void bind_safety(py::module_& m);
+
+PYBIND11_MODULE(_core, m) {
+  m.doc() = "mccd compiled core: continuum deformation, margins and the certified step checker";
+  bind_errors(m);
+  bind_geometry(m);
+  bind_deformation(m);
+  bind_safety(m);
+  m.attr("HAVE_OMPL") = mccd::have_ompl();
+  m.attr("OMPL_VERSION") = mccd::ompl_version();
+}

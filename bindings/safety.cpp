@@ -1,0 +1,106 @@
+#include <pybind11/eigen.h>
+#include <pybind11/pybind11.h>
+#include <pybind11/stl.h>
+
+#include "conversions.hpp"
+#include "mccd/safety/step_checker.hpp"
+
+namespace py = pybind11;
+using namespace mccd;
+using py_conv::Array;
+
+void bind_safety(py::module_& m) {
+  py::class_<Airspace>(m, "Airspace", "Axis-aligned flight area [xmin, xmax] x [ymin, ymax] (m).")
+      .def(py::init([](double xmin, double xmax, double ymin, double ymax) {
+             Airspace a{xmin, xmax, ymin, ymax};
+             a.validate();
+             return a;
+           }),
+           py::arg("xmin"), py::arg("xmax"), py::arg("ymin"), py::arg("ymax"))
+      .def_readonly("xmin", &Airspace::xmin)
+      .def_readonly("xmax", &Airspace::xmax)
+      .def_readonly("ymin", &Airspace::ymin)
+      .def_readonly("ymax", &Airspace::ymax);
+
+  py::class_<ClusterSafety>(m, "ClusterSafety", "A cluster's initial leading triangle and Theorem 1 numbers.")
+      .def(py::init([](const Array& initial_leaders, double lambda_min, double delta, double eps, const std::string& name) {
+             return ClusterSafety{py_conv::to_triangle(initial_leaders, "initial_leaders"), lambda_min, delta, eps, name};
+           }),
+           py::arg("initial_leaders"), py::arg("lambda_min"), py::arg("delta"), py::arg("eps"), py::arg("name") = "")
+      .def_readonly("lambda_min", &ClusterSafety::lambda_min)
+      .def_readonly("delta", &ClusterSafety::delta)
+      .def_readonly("eps", &ClusterSafety::eps)
+      .def_readonly("name", &ClusterSafety::name);
+
+  py::class_<SafetyProblem>(m, "SafetyProblem", "Airspace, clusters and no-fly zones the certifier checks against.")
+      .def(py::init([](const Airspace& airspace, std::vector<ClusterSafety> clusters, std::vector<ConvexPolygon> nfzs,
+                       const std::string& mode) {
+             SafetyProblem p{airspace, std::move(clusters), std::move(nfzs), parse_check_mode(mode)};
+             p.validate();
+             return p;
+           }),
+           py::arg("airspace"), py::arg("clusters"), py::arg("nfzs") = std::vector<ConvexPolygon>{},
+           py::arg("mode") = "certified",
+           "mode: 'certified' (SPEC §4, default) or 'paper' (vertex-only conditions at waypoints; not sufficient).")
+      .def_property_readonly("mode", [](const SafetyProblem& p) { return to_string(p.mode); })
+      .def_property_readonly("num_clusters", [](const SafetyProblem& p) { return p.clusters.size(); });
+
+  py::class_<ConditionResult>(m, "ConditionResult", "One condition's verdict and margins over a step.")
+      .def_property_readonly("kind", [](const ConditionResult& r) { return to_string(r.kind); })
+      .def_readonly("cluster", &ConditionResult::cluster)
+      .def_readonly("other", &ConditionResult::other)
+      .def_readonly("satisfied", &ConditionResult::satisfied)
+      .def_readonly("decided", &ConditionResult::decided)
+      .def_readonly("margin", &ConditionResult::margin)
+      .def_readonly("margin_lower", &ConditionResult::margin_lower)
+      .def_readonly("beta_at_min", &ConditionResult::beta_at_min)
+      .def_property_readonly("violation_beta",
+                             [](const ConditionResult& r) { return r.satisfied ? std::nan("") : r.violation_beta; })
+      .def_readonly("description", &ConditionResult::description)
+      .def("describe", [](const ConditionResult& r) { return r.description; })
+      .def("__repr__", [](const ConditionResult& r) {
+        return "<ConditionResult " + r.description + ": " + (r.satisfied ? "ok" : "VIOLATED") + ", margin " + fmt(r.margin) + ">";
+      });
+
+  py::class_<StepCertificate>(m, "StepCertificate", "Verdict on one joint step, with every condition.")
+      .def_readonly("valid", &StepCertificate::valid)
+      .def_readonly("conditions", &StepCertificate::conditions)
+      .def_property_readonly("first_violation", [](const StepCertificate& c) -> py::object {
+        if (c.first_violation < 0) return py::none();
+        return py::cast(c.conditions[static_cast<std::size_t>(c.first_violation)]);
+      });
+
+  py::class_<StepChecker>(m, "StepChecker", "Certified validity of straight-line joint steps (SPEC §4).")
+      .def(py::init<SafetyProblem>(), py::arg("problem"))
+      .def_property_readonly("num_clusters", &StepChecker::num_clusters)
+      .def(
+          "is_valid_step",
+          [](const StepChecker& c, const Array& frm, const Array& to) {
+            const auto f = py_conv::to_configuration(frm, "frm", c.num_clusters());
+            const auto t = py_conv::to_configuration(to, "to", c.num_clusters());
+            return c.is_valid_step(f.data(), t.data());
+          },
+          py::arg("frm"), py::arg("to"), "True iff the straight joint step (m, 3, 2) -> (m, 3, 2) is valid for every beta.")
+      .def(
+          "is_valid_configuration",
+          [](const StepChecker& c, const Array& cfg) {
+            const auto p = py_conv::to_configuration(cfg, "configuration", c.num_clusters());
+            return c.is_valid_configuration(p.data());
+          },
+          py::arg("configuration"))
+      .def(
+          "certify_step",
+          [](const StepChecker& c, const Array& frm, const Array& to) {
+            const auto f = py_conv::to_configuration(frm, "frm", c.num_clusters());
+            const auto t = py_conv::to_configuration(to, "to", c.num_clusters());
+            return c.certify_step(f.data(), t.data());
+          },
+          py::arg("frm"), py::arg("to"), "Full certificate of a step: verdict, first violation, margins of every condition.")
+      .def(
+          "certify_configuration",
+          [](const StepChecker& c, const Array& cfg) {
+            const auto p = py_conv::to_configuration(cfg, "configuration", c.num_clusters());
+            return c.certify_configuration(p.data());
+          },
+          py::arg("configuration"));
+}

@@ -1,0 +1,23 @@
+add_library(mccd_core STATIC
+  src/core/errors.cpp
+  src/geometry/convex_polygon.cpp
+  src/geometry/distance.cpp
+  src/geometry/moving_segment.cpp
+  src/geometry/polynomial.cpp
+  src/deformation/affine_map.cpp
+  src/deformation/communication.cpp
+  src/deformation/margins.cpp
+  src/safety/safety_problem.cpp
+  src/safety/step_checker.cpp
+  src/safety/certified_minimum.cpp
+  src/core/build_info.cpp
+)
+add_library(mccd::core ALIAS mccd_core)
+target_include_directories(mccd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
+target_link_libraries(mccd_core PUBLIC Eigen3::Eigen PRIVATE mccd_warnings)
+if(MCCD_HAVE_OMPL)
+  # OMPL stays private: no OMPL type appears in a public header.
+  target_compile_definitions(mccd_core PRIVATE MCCD_HAVE_OMPL=1)
+  target_include_directories(mccd_core SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+  target_link_libraries(mccd_core PRIVATE ${OMPL_LIBRARIES})
+endif()

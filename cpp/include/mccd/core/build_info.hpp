@@ -1,0 +1,10 @@
+#pragma once
+/// What this build of mccd contains.
+#include <string>
+
+namespace mccd {
+/// True when the library was built with OMPL (CMake option MCCD_WITH_OMPL and OMPL found).
+bool have_ompl();
+/// OMPL's version string, empty without OMPL.
+std::string ompl_version();
+}  // namespace mccd

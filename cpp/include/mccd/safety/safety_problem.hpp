@@ -1,0 +1,51 @@
+#pragma once
+/// What the step certifier needs to know about a scenario (SPEC §1, §3, §4).
+#include <string>
+#include <vector>
+
+#include "mccd/core/types.hpp"
+#include "mccd/geometry/convex_polygon.hpp"
+
+namespace mccd {
+
+/// Axis-aligned flight area MO = [xmin, xmax] x [ymin, ymax] (metres).
+struct Airspace {
+  double xmin = 0, xmax = 0, ymin = 0, ymax = 0;
+  /// Throws InvalidInputError unless all bounds are finite and xmin < xmax, ymin < ymax.
+  void validate() const;
+  /// Signed clearance of p from the boundary: >= 0 inside, < 0 outside.
+  double clearance(const Vec2& p) const;
+};
+
+/// One cluster's safety data: its initial leading triangle and Theorem 1's numbers.
+struct ClusterSafety {
+  Triangle initial_leaders{};  ///< leaders at t0 (any orientation, non-degenerate)
+  double lambda_min = 0;       ///< lower bound on lambda1 of U, in (0, 1]
+  double delta = 0;            ///< allowed deviation (m), > 0
+  double eps = 0;              ///< UAV radius (m), > 0
+  std::string name;            ///< used in messages; "cluster <index+1>" when empty
+};
+
+/// How the step certifier decides.
+enum class CheckMode {
+  Certified,  ///< SPEC §4: every beta in [0, 1], distance conditions (default)
+  Paper,      ///< the paper's vertex-only conditions (Props 3-5, P39) at the two waypoints only; unsafe, for comparison
+};
+
+/// Everything the certifier checks against.
+struct SafetyProblem {
+  Airspace airspace;
+  std::vector<ClusterSafety> clusters;
+  std::vector<ConvexPolygon> nfzs;
+  CheckMode mode = CheckMode::Certified;
+  /// Throws InvalidInputError naming the cluster and field that break a rule.
+  void validate() const;
+  /// Display name of cluster j.
+  std::string cluster_name(int j) const;
+};
+
+/// Parses "certified" / "paper"; throws InvalidInputError otherwise.
+CheckMode parse_check_mode(const std::string& text);
+std::string to_string(CheckMode mode);
+
+}  // namespace mccd

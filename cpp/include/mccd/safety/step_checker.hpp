@@ -1,0 +1,89 @@
+#pragma once
+/// Certified validity of one straight-line joint step, SPEC §4 (paper Definition 1, made
+/// sufficient). The A*, the OMPL motion validator, `mccd verify` and the Python analysis all
+/// call this code.
+///
+/// A joint configuration is 3m points: leader l of cluster j at index 3 j + l. During a step
+/// every leader moves on p(beta) = (1 - beta) p_from + beta p_to, beta in [0, 1].
+#include <string>
+#include <vector>
+
+#include "mccd/core/types.hpp"
+#include "mccd/safety/safety_problem.hpp"
+
+namespace mccd {
+
+/// The four kinds of condition of SPEC §4.
+enum class ConditionKind { Airspace, Deformation, NoFlyZone, ClusterPair };
+std::string to_string(ConditionKind kind);
+
+/// One condition's verdict over the step, with margins. For each kind the margin is the
+/// slack of the condition: Airspace: smallest leader clearance to the boundary (m);
+/// Deformation: signed lambda1 - lambda_min (lambda1 taken negative when det Q < 0);
+/// NoFlyZone: distance(triangle, NFZ) - (delta + eps) (m); ClusterPair: distance(triangle,
+/// triangle) - (delta1 + delta2 + 2 eps) (m). In Paper mode the margins are those of the paper's
+/// conditions at the two waypoints.
+struct ConditionResult {
+  ConditionKind kind = ConditionKind::Airspace;
+  int cluster = 0;               ///< 0-based cluster index
+  int other = -1;                ///< NFZ index (NoFlyZone) or second cluster (ClusterPair), else -1
+  bool satisfied = true;         ///< the certified (or paper-mode) verdict
+  bool decided = true;           ///< false: rejected because a grazing contact could not be resolved
+  double margin = 0;             ///< smallest slack found over beta (an upper bound on the true minimum)
+  double margin_lower = 0;       ///< certified lower bound on the minimum slack
+  double beta_at_min = 0;        ///< where `margin` was found
+  double violation_beta = -1;    ///< when !satisfied: a beta (near the earliest) where the condition fails; else -1
+  std::string description;       ///< e.g. "cluster 1 vs nfz 2: clearance"
+};
+
+/// The verdict on a step: valid iff every condition is satisfied.
+struct StepCertificate {
+  bool valid = true;
+  int first_violation = -1;  ///< index into `conditions` of the violation with the smallest violation_beta, or -1
+  std::vector<ConditionResult> conditions;
+};
+
+/// Certifies steps for one SafetyProblem. Predicates are const, allocation-free and thread-safe.
+class StepChecker {
+ public:
+  /// Validates the problem (throws InvalidInputError) and precomputes per-cluster data.
+  explicit StepChecker(SafetyProblem problem);
+
+  const SafetyProblem& problem() const { return problem_; }
+  int num_clusters() const { return static_cast<int>(clusters_.size()); }
+  int num_nfzs() const { return static_cast<int>(problem_.nfzs.size()); }
+
+  // --- fast predicates; from3 / to3 point at cluster j's three leaders --------------------
+  // Each returns true when the condition holds for every beta; on failure it writes a beta where
+  // the condition fails (or is not proven) to *witness when witness is not null.
+  bool airspace_ok(const Vec2* from3, const Vec2* to3, double* witness = nullptr) const;
+  bool deformation_ok(int j, const Vec2* from3, const Vec2* to3, double* witness = nullptr, bool* decided = nullptr) const;
+  bool nfz_ok(int j, int nfz, const Vec2* from3, const Vec2* to3, double* witness = nullptr, bool* decided = nullptr) const;
+  bool pair_ok(int j1, int j2, const Vec2* from1, const Vec2* to1, const Vec2* from2, const Vec2* to2,
+               double* witness = nullptr, bool* decided = nullptr) const;
+
+  /// Airspace, deformation and every NFZ for cluster j alone (depends on that cluster only).
+  bool cluster_step_valid(int j, const Vec2* from3, const Vec2* to3) const;
+  /// Every condition of the joint step; `from`, `to` hold 3m points.
+  bool is_valid_step(const Vec2* from, const Vec2* to) const;
+  bool is_valid_configuration(const Vec2* config) const { return is_valid_step(config, config); }
+
+  /// Full certificate with every condition's margins (slower: margins are minimised to 1e-7).
+  StepCertificate certify_step(const Vec2* from, const Vec2* to) const;
+  StepCertificate certify_configuration(const Vec2* config) const { return certify_step(config, config); }
+
+ private:
+  struct ClusterData {
+    Mat2 D0_inv;
+    double c = 0, c_sq = 0;   // lambda_min and its square
+    double nfz_clearance = 0; // delta + eps
+  };
+  ConditionResult certify_condition(ConditionKind kind, int j, int other, const Vec2* from, const Vec2* to) const;
+  void fill_margins(ConditionResult& r, const Vec2* from, const Vec2* to) const;
+  double pair_clearance(int j1, int j2) const;
+
+  SafetyProblem problem_;
+  std::vector<ClusterData> clusters_;
+};
+
+}  // namespace mccd

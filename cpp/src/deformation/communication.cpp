@@ -1,0 +1,120 @@
+#include "mccd/deformation/communication.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
+#include <string>
+#include <vector>
+
+#include "mccd/core/errors.hpp"
+#include "mccd/deformation/affine_map.hpp"
+
+namespace mccd {
+
+namespace {
+std::string point_str(const Vec2& p) { return "(" + fmt(p.x()) + ", " + fmt(p.y()) + ")"; }
+// A follower must sit strictly inside: no weight below this.
+constexpr double kMinWeight = 1e-9;
+
+// With positive weights, A is Hurwitz exactly when every follower is reached from a leader
+// through in-neighbour links (a closed group of followers gives A a zero eigenvalue). Checked on
+// the graph first so the message can name a follower that is cut off.
+void require_reached_from_leaders(const Eigen::Ref<const Eigen::MatrixXi>& in_neighbours, const std::string& cluster_name) {
+  const Eigen::Index nf = in_neighbours.rows();
+  std::vector<char> reached(static_cast<std::size_t>(nf), 0);
+  bool changed = true;
+  while (changed) {
+    changed = false;
+    for (Eigen::Index f = 0; f < nf; ++f) {
+      if (reached[f]) continue;
+      for (int k = 0; k < 3; ++k) {
+        const int idx = in_neighbours(f, k);
+        if (idx < 3 || reached[idx - 3]) {
+          reached[f] = 1;
+          changed = true;
+          break;
+        }
+      }
+    }
+  }
+  for (Eigen::Index f = 0; f < nf; ++f)
+    require(reached[f], cluster_name + ": follower " + std::to_string(f + 4) +
+                            " is not reached from any leader through in-neighbour links, so A is not Hurwitz");
+}
+}  // namespace
+
+CommunicationWeights communication_weights(const Eigen::Ref<const PointsRM>& positions,
+                                           const Eigen::Ref<const Eigen::MatrixXi>& in_neighbours,
+                                           const std::string& cluster_name) {
+  const Eigen::Index n = positions.rows();
+  require(n >= 3, cluster_name + ": needs at least 3 UAVs (the leaders), got " + std::to_string(n));
+  const Eigen::Index nf = n - 3;
+  require(in_neighbours.rows() == nf && (nf == 0 || in_neighbours.cols() == 3),
+          cluster_name + ": in_neighbours must have shape (" + std::to_string(nf) + ", 3), got (" +
+              std::to_string(in_neighbours.rows()) + ", " + std::to_string(in_neighbours.cols()) + ")");
+  for (Eigen::Index i = 0; i < n; ++i)
+    require(positions.row(i).allFinite(), cluster_name + ": UAV " + std::to_string(i + 1) + " position is not finite");
+
+  const Triangle leaders{positions.row(0).transpose(), positions.row(1).transpose(), positions.row(2).transpose()};
+  require(std::abs(orient(leaders[0], leaders[1], leaders[2])) > 1e-12 * (leaders[1] - leaders[0]).squaredNorm(),
+          cluster_name + ": the leading triangle is degenerate");
+
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const Eigen::Index self = f + 3;
+    const std::string who = cluster_name + ": follower " + std::to_string(self + 1);
+    for (int k = 0; k < 3; ++k) {
+      const int idx = in_neighbours(f, k);
+      require(idx >= 0 && idx < n, who + " has in-neighbour index " + std::to_string(idx + 1) + " out of range 1.." + std::to_string(n));
+      require(idx != self, who + " lists itself as an in-neighbour");
+      for (int k2 = 0; k2 < k; ++k2)
+        require(in_neighbours(f, k2) != idx, who + " lists in-neighbour " + std::to_string(idx + 1) + " twice");
+    }
+  }
+  require_reached_from_leaders(in_neighbours, cluster_name);
+
+  CommunicationWeights cw;
+  cw.weights.resize(nf, 3);
+  cw.alpha.resize(nf, 3);
+  cw.A = -Eigen::MatrixXd::Identity(nf, nf);
+  cw.B = Eigen::MatrixXd::Zero(nf, 3);
+  for (Eigen::Index f = 0; f < nf; ++f) {
+    const Eigen::Index self = f + 3;
+    const std::string who = cluster_name + ": follower " + std::to_string(self + 1);
+    Triangle tri;
+    for (int k = 0; k < 3; ++k) tri[k] = positions.row(in_neighbours(f, k)).transpose();
+    const Vec2 p = positions.row(self).transpose();
+    const double area = orient(tri[0], tri[1], tri[2]);
+    const double scale = std::max((tri[1] - tri[0]).squaredNorm(), (tri[2] - tri[0]).squaredNorm());
+    const std::string nb = "(" + std::to_string(in_neighbours(f, 0) + 1) + ", " + std::to_string(in_neighbours(f, 1) + 1) +
+                           ", " + std::to_string(in_neighbours(f, 2) + 1) + ")";
+    require(std::abs(area) > 1e-12 * scale, who + " has in-neighbours " + nb + " whose triangle is degenerate");
+    const Eigen::Vector3d w = barycentric(tri, p);
+    require(w.minCoeff() > kMinWeight, who + " has in-neighbours " + nb + " whose triangle does not strictly contain its initial position " +
+                                           point_str(p) + " (weights " + fmt(w[0]) + ", " + fmt(w[1]) + ", " + fmt(w[2]) + ")");
+    cw.weights.row(f) = w.transpose();
+    cw.alpha.row(f) = barycentric(leaders, p).transpose();
+    for (int k = 0; k < 3; ++k) {
+      const int idx = in_neighbours(f, k);
+      if (idx < 3)
+        cw.B(f, idx) += w[k];
+      else
+        cw.A(f, idx - 3) += w[k];
+    }
+  }
+  cw.W.resize(nf, n);
+  cw.W << cw.B, cw.A;
+  if (nf == 0) {
+    cw.W_L.resize(0, 3);
+    cw.hurwitz = true;
+    cw.max_real_eigenvalue = -INFINITY;
+    return cw;
+  }
+  cw.eigenvalues_A = Eigen::EigenSolver<Eigen::MatrixXd>(cw.A, false).eigenvalues();
+  cw.max_real_eigenvalue = cw.eigenvalues_A.real().maxCoeff();
+  cw.hurwitz = cw.max_real_eigenvalue < -1e-12;
+  require(cw.hurwitz, cluster_name + ": the follower matrix A is not Hurwitz (largest real part of an eigenvalue " +
+                          fmt(cw.max_real_eigenvalue) + "): some followers are not reached from any leader through in-neighbour links");
+  cw.W_L = -cw.A.partialPivLu().solve(cw.B);
+  return cw;
+}
+
+}  // namespace mccd

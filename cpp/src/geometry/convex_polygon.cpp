@@ -1,0 +1,71 @@
+#include "mccd/geometry/convex_polygon.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include "mccd/core/errors.hpp"
+#include "mccd/geometry/distance.hpp"
+
+namespace mccd {
+
+namespace {
+constexpr double kTwoPi = 6.283185307179586476925286766559;
+std::string point_str(const Vec2& p) { return "(" + fmt(p.x()) + ", " + fmt(p.y()) + ")"; }
+}  // namespace
+
+ConvexPolygon make_convex_polygon(const std::vector<Vec2>& points, const std::string& what) {
+  const std::size_t n = points.size();
+  require(n >= 3, what + ": needs at least 3 vertices, got " + std::to_string(n));
+  double scale = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    require(points[i].allFinite(), what + ": vertex " + std::to_string(i) + " is not finite");
+    scale = std::max(scale, points[i].cwiseAbs().maxCoeff());
+  }
+  scale = std::max(scale, 1.0);
+
+  for (std::size_t i = 0; i < n; ++i)
+    require((points[(i + 1) % n] - points[i]).norm() > 1e-12 * scale,
+            what + ": vertices " + std::to_string(i + 1) + " and " + std::to_string((i + 1) % n + 1) + " coincide");
+  // Non-adjacent edges must not meet (a bowtie has zero area and would otherwise be misreported).
+  for (std::size_t i = 0; i < n; ++i)
+    for (std::size_t k = i + 2; k < n; ++k) {
+      if (i == 0 && k == n - 1) continue;  // adjacent through the closing edge
+      const Vec2 &a0 = points[i], &a1 = points[(i + 1) % n], &b0 = points[k], &b1 = points[(k + 1) % n];
+      require(segment_segment_distance(a0, a1, b0, b1) > 1e-12 * scale,
+              what + ": is self-intersecting (edges " + std::to_string(i + 1) + " and " + std::to_string(k + 1) + " meet)");
+    }
+
+  double twice_area = 0.0;
+  for (std::size_t i = 0; i < n; ++i) twice_area += cross(points[i], points[(i + 1) % n]);
+  require(std::abs(twice_area) > 1e-12 * scale * scale, what + ": has zero area");
+
+  std::vector<Vec2> v = points;
+  if (twice_area < 0) std::reverse(v.begin(), v.end());
+
+  // Every turn must be strictly left, and the edge directions must wind exactly once: a
+  // pentagram also turns left at every vertex but winds twice (it self-intersects).
+  double winding = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2& a = v[i];
+    const Vec2& b = v[(i + 1) % n];
+    const Vec2& c = v[(i + 2) % n];
+    const double turn = orient(a, b, c);
+    const double tol = 1e-12 * (b - a).norm() * (c - b).norm();
+    require(std::abs(turn) > tol, what + ": vertices " + point_str(a) + ", " + point_str(b) + ", " + point_str(c) + " are collinear");
+    require(turn > 0, what + ": is not convex (reflex vertex at " + point_str(b) + ")");
+    winding += std::atan2(cross(b - a, c - b), (b - a).dot(c - b));
+  }
+  require(std::abs(winding - kTwoPi) < 1e-6, what + ": is self-intersecting (its boundary winds " + fmt(winding / (kTwoPi)) + " times)");
+
+  ConvexPolygon poly;
+  poly.vertices = std::move(v);
+  poly.lower = poly.vertices[0];
+  poly.upper = poly.vertices[0];
+  for (const Vec2& p : poly.vertices) {
+    poly.lower = poly.lower.cwiseMin(p);
+    poly.upper = poly.upper.cwiseMax(p);
+  }
+  return poly;
+}
+
+}  // namespace mccd

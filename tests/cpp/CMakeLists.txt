@@ -1,0 +1,5 @@
+find_package(doctest REQUIRED)
+file(GLOB MCCD_CPP_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
+add_executable(mccd_tests main.cpp ${MCCD_CPP_TESTS})
+target_link_libraries(mccd_tests PRIVATE mccd::core doctest::doctest mccd_warnings)
+add_test(NAME mccd_cpp_tests COMMAND mccd_tests)

@@ -1,0 +1,82 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+
+#include "mccd/core/errors.hpp"
+#include "mccd/geometry/convex_polygon.hpp"
+#include "mccd/geometry/distance.hpp"
+#include "mccd/geometry/moving_segment.hpp"
+#include "test_support.hpp"
+
+using namespace mccd;
+
+namespace {
+double moving_segment_distance(const Vec2& a0, const Vec2& da, const Vec2& b0, const Vec2& db, double beta) {
+  return std::sqrt(point_segment_distance_sq(Vec2::Zero(), a0 + beta * da, b0 + beta * db));
+}
+}  // namespace
+
+TEST_CASE("convex polygon validation") {
+  CHECK_THROWS_AS(make_convex_polygon({Vec2(0, 0), Vec2(1, 0)}, "nfz"), InvalidInputError);
+  CHECK_THROWS_WITH_AS(make_convex_polygon({Vec2(0, 0), Vec2(2, 0), Vec2(1, 0.2), Vec2(1, 2)}, "nfz"),
+                       doctest::Contains("not convex"), InvalidInputError);
+  CHECK_THROWS_WITH_AS(make_convex_polygon({Vec2(0, 0), Vec2(1, 1), Vec2(1, 0), Vec2(0, 1)}, "nfz"),
+                       doctest::Contains("self-intersecting"), InvalidInputError);
+  CHECK_THROWS_WITH_AS(make_convex_polygon({Vec2(0, 0), Vec2(1, 0), Vec2(2, 0), Vec2(1, 1)}, "nfz"),
+                       doctest::Contains("collinear"), InvalidInputError);
+  CHECK_THROWS_WITH_AS(make_convex_polygon({Vec2(0, 0), Vec2(NAN, 0), Vec2(1, 1)}, "nfz"), doctest::Contains("not finite"),
+                       InvalidInputError);
+  // A pentagram turns the same way at every vertex but winds twice.
+  std::vector<Vec2> star;
+  for (int i = 0; i < 5; ++i) star.emplace_back(std::cos(i * 4 * M_PI / 5), std::sin(i * 4 * M_PI / 5));
+  CHECK_THROWS_WITH_AS(make_convex_polygon(star, "nfz"), doctest::Contains("self-intersecting"), InvalidInputError);
+  // Clockwise input is normalised to counter-clockwise.
+  const ConvexPolygon p = make_convex_polygon({Vec2(0, 0), Vec2(0, 1), Vec2(1, 1), Vec2(1, 0)}, "nfz");
+  CHECK(orient(p.vertices[0], p.vertices[1], p.vertices[2]) > 0);
+  CHECK(p.lower == Vec2(0, 0));
+  CHECK(p.upper == Vec2(1, 1));
+}
+
+TEST_CASE("static convex polygon distance") {
+  const Vec2 sq[4] = {Vec2(0, 0), Vec2(1, 0), Vec2(1, 1), Vec2(0, 1)};
+  const Vec2 tri[3] = {Vec2(3, 0), Vec2(4, 0), Vec2(3, 1)};
+  CHECK(convex_polygon_distance(sq, 4, tri, 3) == doctest::Approx(2.0));
+  const Vec2 inside[3] = {Vec2(0.2, 0.2), Vec2(0.4, 0.2), Vec2(0.2, 0.4)};  // contained: no edge crosses
+  CHECK(convex_polygon_distance(sq, 4, inside, 3) == 0.0);
+  const Vec2 cross_tri[3] = {Vec2(0.5, -1), Vec2(0.6, 2), Vec2(0.4, 2)};  // crosses, no vertex inside
+  CHECK(convex_polygon_distance(sq, 4, cross_tri, 3) == 0.0);
+}
+
+TEST_CASE("moving segment clearance: certified verdicts never contradict dense sampling") {
+  test::Rng rng(11);
+  int proven = 0, refuted = 0;
+  for (int trial = 0; trial < 4000; ++trial) {
+    const Vec2 a0 = rng.point(-3, 3), b0 = rng.point(-3, 3), da = rng.point(-4, 4), db = rng.point(-4, 4);
+    const double r = rng.uniform(0.1, 1.5);
+    const ClearanceCertificate c = moving_segment_clears_origin(a0, da, b0, db, r);
+    const double sampled = test::sampled_min([&](double b) { return moving_segment_distance(a0, da, b0, db, b); }, 4001);
+    if (c.holds) {
+      ++proven;
+      CHECK(sampled >= r - 1e-12);
+    } else {
+      ++refuted;
+      // The witness is the earliest failure located to 1e-9 in beta: at or just before the
+      // distance drops below r.
+      if (c.decided) CHECK(moving_segment_distance(a0, da, b0, db, c.witness) < r + 1e-7);
+    }
+  }
+  CHECK(proven > 500);
+  CHECK(refuted > 500);
+}
+
+TEST_CASE("moving segment: a sweep through the origin between samples is caught") {
+  // The segment [(-1, y), (1, y)] with y going from 5 to -5 crosses the origin at beta = 0.5
+  // and is at distance >= r everywhere except on a window of width 2 r / 10 around it.
+  const double r = 0.01;
+  const ClearanceCertificate c = moving_segment_clears_origin(Vec2(-1, 5), Vec2(0, -10), Vec2(1, 5), Vec2(0, -10), r);
+  CHECK_FALSE(c.holds);
+  CHECK(c.decided);
+  CHECK(std::abs(c.witness - 0.5) < 0.002);
+  // Far away: the bounding box accepts at once.
+  CHECK(moving_segment_clears_origin(Vec2(10, 10), Vec2(1, 0), Vec2(11, 10), Vec2(1, 0), 1.0).holds);
+}
