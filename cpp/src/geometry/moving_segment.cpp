@@ -49,7 +49,7 @@ Polynomial square(const Polynomial& q) {  // q of degree 2
 }  // namespace
 
 ClearanceCertificate moving_segment_clears_origin(const Vec2& a0, const Vec2& da, const Vec2& b0, const Vec2& db,
-                                                  double r) {
+                                                  double r, bool want_witness) {
   // Broad phase: (1-s)a(beta) + s b(beta) is a convex combination of a0, a0+da, b0, b0+db.
   const Vec2 a1 = a0 + da, b1 = b0 + db;
   const Vec2 lo = a0.cwiseMin(a1).cwiseMin(b0).cwiseMin(b1);
@@ -58,6 +58,9 @@ ClearanceCertificate moving_segment_clears_origin(const Vec2& a0, const Vec2& da
   if (gap.squaredNorm() >= r * r) return {};
 
   // Endpoints: |a(beta)| >= r and |b(beta)| >= r.
+  if (!want_witness) {
+    if (moving_point_min_distance(a0, da) < r || moving_point_min_distance(b0, db) < r) return {false, -1, true};
+  }
   const double first_a = moving_point_first_within(a0, da, r);
   const double first_b = moving_point_first_within(b0, db, r);
   if (first_a >= 0 || first_b >= 0) {
@@ -89,7 +92,7 @@ ClearanceCertificate moving_segment_clears_origin(const Vec2& a0, const Vec2& da
     n.c[i] = -a_dot_e.c[i];
     m.c[i] = len_sq.c[i] + a_dot_e.c[i];
   }
-  const SignCertificate cert = certify_nonnegative_where_both(g, n, m);
+  const SignCertificate cert = certify_nonnegative_where_both(g, n, m, want_witness);
   return {cert.holds, cert.witness, cert.decided};
 }
 

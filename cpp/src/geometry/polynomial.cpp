@@ -37,8 +37,12 @@ void split(const Coeffs& b, int degree, Coeffs& left, Coeffs& right) {
   }
 }
 
-bool all_at_least(const Coeffs& b, int degree, double tol) {
-  for (int i = 0; i <= degree; ++i)
+// Bernstein bound on a sub-interval: p >= min coefficient. The end coefficients are exact values,
+// so they only need to be >= 0 (a contact exactly at a waypoint is allowed); the inner ones must
+// clear the round-off tolerance.
+bool certified_nonnegative(const Coeffs& b, int degree, double tol) {
+  if (b[0] < 0 || b[degree] < 0) return false;
+  for (int i = 1; i < degree; ++i)
     if (b[i] < tol) return false;
   return true;
 }
@@ -69,6 +73,9 @@ struct Search {
   bool proven_left = false;
   double left_witness = 0.0;
   int budget = kNodeBudget;
+  bool want_witness = true;  // false: any failure ends the search (the verdict is all that is asked)
+
+  bool done() const { return proven_left || budget < 0 || (!want_witness && (proven_right <= 1.0 || undecided >= 0)); }
 
   bool failing(const Coeffs& g, const Coeffs& n, const Coeffs& m, int i) const {
     // Bernstein end coefficients are exact values of the polynomial at the interval ends.
@@ -77,8 +84,8 @@ struct Search {
   }
 
   void visit(const Coeffs& g, const Coeffs& n, const Coeffs& m, double lo, double hi, int depth) {
-    if (proven_left || --budget < 0) return;
-    if (all_at_least(g, pc.dg, pc.tol_g)) return;
+    if (done() || --budget < 0) return;
+    if (certified_nonnegative(g, pc.dg, pc.tol_g)) return;
     if (pc.gated && (all_below(n, pc.dn, pc.tol_n) || all_below(m, pc.dm, pc.tol_m))) return;
     if (failing(g, n, m, 0)) {
       proven_left = true;
@@ -131,20 +138,23 @@ Coeffs to_bernstein(const Polynomial& p) {
   return b;
 }
 
-SignCertificate certify_nonnegative(const Polynomial& p) {
+SignCertificate certify_nonnegative(const Polynomial& p, bool want_witness) {
   const Coeffs b = to_bernstein(p);
   const Piece pc{p.degree, kRelTol * scale_of(b, p.degree), false, 0, 0, 0, 0};
   Search search{pc};
+  search.want_witness = want_witness;
   const Coeffs none{};
   search.visit(b, none, none, 0.0, 1.0, 0);
   return search.result();
 }
 
-SignCertificate certify_nonnegative_where_both(const Polynomial& g, const Polynomial& n, const Polynomial& m) {
+SignCertificate certify_nonnegative_where_both(const Polynomial& g, const Polynomial& n, const Polynomial& m,
+                                               bool want_witness) {
   const Coeffs bg = to_bernstein(g), bn = to_bernstein(n), bm = to_bernstein(m);
   const Piece pc{g.degree, kRelTol * scale_of(bg, g.degree), true, n.degree, m.degree,
                  kRelTol * scale_of(bn, n.degree), kRelTol * scale_of(bm, m.degree)};
   Search search{pc};
+  search.want_witness = want_witness;
   search.visit(bg, bn, bm, 0.0, 1.0, 0);
   return search.result();
 }

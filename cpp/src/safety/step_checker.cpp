@@ -93,8 +93,8 @@ bool moving_pairs_clear(const Vec2* pa0, const Vec2* pa1, int na, const Vec2* pb
     const Vec2 ui = pa1[i] - pa0[i];
     for (int k = 0; k < nb; ++k) {
       const int k2 = (k + 1) % nb;
-      const ClearanceCertificate c =
-          moving_segment_clears_origin(pb0[k] - pa0[i], (pb1[k] - pb0[k]) - ui, pb0[k2] - pa0[i], (pb1[k2] - pb0[k2]) - ui, r);
+      const ClearanceCertificate c = moving_segment_clears_origin(pb0[k] - pa0[i], (pb1[k] - pb0[k]) - ui, pb0[k2] - pa0[i],
+                                                                  (pb1[k2] - pb0[k2]) - ui, r, exhaustive);
       if (!c.holds) {
         fail.add(c.witness, c.decided);
         if (!exhaustive) return false;
@@ -206,7 +206,7 @@ bool StepChecker::deformation_ok(int j, const Vec2* from3, const Vec2* to3, doub
   p.degree = 4;
   p.c = {d0 * d0 - cd.c_sq * s0 + cd.c_sq * cd.c_sq, 2 * d0 * d1 - cd.c_sq * s1, d1 * d1 + 2 * d0 * d2 - cd.c_sq * s2,
          2 * d1 * d2, d2 * d2};
-  const SignCertificate cert = certify_nonnegative(p);
+  const SignCertificate cert = certify_nonnegative(p, witness != nullptr);
   if (cert.holds) return true;
   if (decided != nullptr) *decided = cert.decided;
   return fail(cert.witness);

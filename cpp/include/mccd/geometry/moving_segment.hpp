@@ -21,8 +21,9 @@ struct ClearanceCertificate {
 /// the interior case is the quartic cross(a,b)^2 - r^2 |b-a|^2 >= 0 wherever the origin projects
 /// onto the segment, certified by Bernstein subdivision. A bounding-box test on the four
 /// endpoint positions (their convex hull contains every swept point) accepts far pairs at once.
+/// With want_witness = false only the verdict is computed (same verdict, less work on failures).
 ClearanceCertificate moving_segment_clears_origin(const Vec2& a0, const Vec2& da, const Vec2& b0, const Vec2& db,
-                                                  double r);
+                                                  double r, bool want_witness = true);
 
 /// Smallest distance from the origin to a(beta) = a0 + beta da over beta in [0, 1], and its beta.
 double moving_point_min_distance(const Vec2& a0, const Vec2& da, double* beta_at_min = nullptr);

@@ -1,0 +1,98 @@
+#!/usr/bin/env python3
+"""Certified step checks per second on one core (issue 2).
+
+Builds the C++ benchmark `bench_step_check` (CMake option MCCD_BUILD_BENCHMARKS), runs it
+--runs times pinned to one core, and prints the median of each case. Writes
+benchmarks/results/bench_step_check.{csv,json}.
+
+    python benchmarks/bench_step_check.py [--runs 5]
+"""
+from __future__ import annotations
+
+import argparse
+import csv
+import io
+import json
+import os
+import platform
+import shutil
+import statistics
+import subprocess
+import sys
+from pathlib import Path
+
+ROOT = Path(__file__).resolve().parents[1]
+BUILD = ROOT / "build" / "bench"
+TARGETS = {  # checks/s that the issue asks for
+    "deformation": 10_000_000,
+    "nfz_boxes_overlap": 3_000_000,
+    "pair_boxes_overlap": 2_000_000,
+}
+
+
+def cmake() -> str:
+    venv_cmake = Path(sys.executable).with_name("cmake")
+    return str(venv_cmake) if venv_cmake.exists() else shutil.which("cmake") or "cmake"
+
+
+def build() -> Path:
+    generator = ["-G", "Ninja"] if shutil.which("ninja") or Path(sys.executable).with_name("ninja").exists() else []
+    subprocess.run([cmake(), "-S", str(ROOT), "-B", str(BUILD), *generator, "-DCMAKE_BUILD_TYPE=Release",
+                    "-DMCCD_BUILD_BENCHMARKS=ON", "-DMCCD_BUILD_TESTS=OFF"], check=True, stdout=subprocess.DEVNULL)
+    subprocess.run([cmake(), "--build", str(BUILD), "--target", "bench_step_check", "-j", "2"], check=True,
+                   stdout=subprocess.DEVNULL)
+    return BUILD / "bench_step_check"
+
+
+def run_once(exe: Path) -> dict[str, dict[str, float]]:
+    pin = ["taskset", "-c", "0"] if shutil.which("taskset") else []
+    out = subprocess.run([*pin, str(exe)], check=True, capture_output=True, text=True).stdout
+    rows = csv.DictReader(io.StringIO(out))
+    return {r["case"]: {k: float(v) for k, v in r.items() if k != "case"} for r in rows}
+
+
+def main() -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=5)
+    args = parser.parse_args()
+    exe = build()
+    runs = [run_once(exe) for _ in range(args.runs)]
+    cases = list(runs[0])
+    summary = []
+    for case in cases:
+        ns = statistics.median(r[case]["ns_per_check"] for r in runs)
+        rate = statistics.median(r[case]["checks_per_second"] for r in runs)
+        target = TARGETS.get(case)
+        summary.append({
+            "case": case,
+            "median_ns_per_check": round(ns, 2),
+            "median_checks_per_second": round(rate),
+            "min_checks_per_second": round(min(r[case]["checks_per_second"] for r in runs)),
+            "accepted_fraction": runs[0][case]["accepted_fraction"],
+            "target_checks_per_second": target,
+            "meets_target": None if target is None else rate >= target,
+        })
+    header = f"{'case':<22}{'ns/check':>10}{'checks/s':>14}{'accepted':>10}{'target':>12}  ok"
+    print(f"bench_step_check: median of {args.runs} runs, one core ({platform.processor() or platform.machine()}, "
+          f"{os.cpu_count()} cores)")
+    print(header)
+    print("-" * len(header))
+    for s in summary:
+        target = f"{s['target_checks_per_second']:,}" if s["target_checks_per_second"] else "-"
+        ok = {None: "", True: "yes", False: "NO"}[s["meets_target"]]
+        print(f"{s['case']:<22}{s['median_ns_per_check']:>10.1f}{s['median_checks_per_second']:>14,}"
+              f"{s['accepted_fraction']:>10.3f}{target:>12}  {ok}")
+    results = ROOT / "benchmarks" / "results"
+    results.mkdir(parents=True, exist_ok=True)
+    with open(results / "bench_step_check.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=list(summary[0]))
+        writer.writeheader()
+        writer.writerows(summary)
+    meta = {"runs": args.runs, "machine": platform.machine(), "cpu_count": os.cpu_count(),
+            "python": platform.python_version(), "cases": summary}
+    (results / "bench_step_check.json").write_text(json.dumps(meta, indent=2) + "\n")
+    return 0 if all(s["meets_target"] is not False for s in summary) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
