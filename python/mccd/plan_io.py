@@ -1,0 +1,208 @@
+"""Plan files, JSON format ``mccd-plan/1`` (SPEC §9), and the P44 path cost.
+
+``waypoints[k][j][l]`` is leader ``l`` of cluster ``j`` at waypoint ``k`` (x, y in metres);
+``waypoints[0]`` is the start and the last one the goal. Unknown keys are allowed and kept.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Annotated, Any, Literal
+
+import numpy as np
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator
+
+from mccd import _core
+from mccd.scenario import format_path
+
+__all__ = [
+    "PLAN_FORMAT",
+    "Plan",
+    "PlanError",
+    "PlanStats",
+    "plan_cost",
+    "plan_from_dict",
+    "plan_to_dict",
+    "read_plan",
+    "write_plan",
+]
+
+#: The ``format`` value of plan files this module reads and writes.
+PLAN_FORMAT = "mccd-plan/1"
+_MAX_PLAN_BYTES = 256 * 1024 * 1024
+
+
+class PlanError(_core.InvalidInputError):
+    """A plan file is invalid; the message names the file and field."""
+
+
+Point = Annotated[list[float], Field(min_length=2, max_length=2)]
+Triangle = Annotated[list[Point], Field(min_length=3, max_length=3)]
+Configuration = Annotated[list[Triangle], Field(min_length=1)]
+
+
+class PlanStats(BaseModel):
+    """``stats``: search statistics (extra keys allowed)."""
+
+    model_config = ConfigDict(strict=True, extra="allow", allow_inf_nan=False)
+    expanded: Annotated[int, Field(ge=0)] = 0
+    generated: Annotated[int, Field(ge=0)] = 0
+    time_s: Annotated[float, Field(ge=0)] = 0.0
+    peak_memory_mb: Annotated[float, Field(ge=0)] = 0.0
+
+
+class _PlanFile(BaseModel):
+    model_config = ConfigDict(strict=True, extra="allow", allow_inf_nan=False)
+    format: Literal["mccd-plan/1"]
+    scenario: str = ""
+    planner: str = "unknown"
+    moves: int | None = None
+    status: str = "solved"
+    cost: Annotated[float, Field(ge=0)] | None = None
+    waypoints: Annotated[list[Configuration], Field(min_length=1)]
+    stats: PlanStats = PlanStats()
+
+    @field_validator("moves")
+    @classmethod
+    def _moves(cls, value: int | None) -> int | None:
+        if value is not None and value not in (4, 8):
+            raise ValueError(f"moves must be 8, 4 or null, got {value}")
+        return value
+
+    @field_validator("waypoints")
+    @classmethod
+    def _same_cluster_count(cls, value: list[Any]) -> list[Any]:
+        counts = {len(w) for w in value}
+        if len(counts) > 1:
+            raise ValueError(f"waypoints disagree on the number of clusters: {sorted(counts)}")
+        return value
+
+
+@dataclass(frozen=True, eq=False)
+class Plan:
+    """A plan: ``waypoints`` (K, m, 3, 2) in metres plus its metadata.
+
+    ``cost`` is the P44 path cost the planner reported (None when unknown); ``extra`` holds the
+    file's unknown top-level keys, written back unchanged.
+    """
+
+    waypoints: np.ndarray
+    scenario: str = ""
+    planner: str = "unknown"
+    moves: int | None = None
+    status: str = "solved"
+    cost: float | None = None
+    stats: dict[str, Any] = field(default_factory=dict)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+    def __post_init__(self) -> None:
+        waypoints = np.array(self.waypoints, dtype=float)
+        if waypoints.ndim != 4 or waypoints.shape[0] < 1 or waypoints.shape[1] < 1 or waypoints.shape[2:] != (3, 2):
+            raise PlanError(f"waypoints must have shape (K >= 1, m >= 1, 3, 2), got {waypoints.shape}")
+        if not np.all(np.isfinite(waypoints)):
+            raise PlanError("waypoints must be finite")
+        waypoints.setflags(write=False)
+        object.__setattr__(self, "waypoints", waypoints)
+
+    @property
+    def num_steps(self) -> int:
+        """K - 1."""
+        return int(self.waypoints.shape[0]) - 1
+
+    @property
+    def num_clusters(self) -> int:
+        """m."""
+        return int(self.waypoints.shape[1])
+
+
+def plan_cost(waypoints: np.ndarray, kind: str = "joint") -> float:
+    """Path cost of ``waypoints`` (K, m, 3, 2) (m).
+
+    ``joint`` (P44): sum over steps of the step's Euclidean length in the 6m-dimensional leader
+    space. ``sum``: sum of every leader's own path length.
+    """
+    w = np.asarray(waypoints, dtype=float)
+    step = np.diff(w, axis=0)  # (K-1, m, 3, 2)
+    if kind == "joint":
+        return float(np.sum(np.sqrt(np.sum(step**2, axis=(1, 2, 3)))))
+    if kind == "sum":
+        return float(np.sum(np.sqrt(np.sum(step**2, axis=3))))
+    raise _core.InvalidInputError(f"cost kind must be 'joint' or 'sum', got {kind!r}")
+
+
+def plan_from_dict(data: Any, source: str = "<dict>") -> Plan:
+    """Validates a parsed plan mapping. Throws PlanError naming ``source`` and the field path."""
+    try:
+        parsed = _PlanFile.model_validate(data)
+    except ValidationError as exc:
+        lines = [f"{source}: {format_path(tuple(e['loc'])) or '<root>'}: {e['msg'].removeprefix('Value error, ')}"
+                 for e in exc.errors()]
+        raise PlanError("\n".join(lines)) from None
+    return Plan(
+        waypoints=np.array(parsed.waypoints, dtype=float),
+        scenario=parsed.scenario,
+        planner=parsed.planner,
+        moves=parsed.moves,
+        status=parsed.status,
+        cost=parsed.cost,
+        stats=parsed.stats.model_dump(),
+        extra=dict(parsed.model_extra or {}),
+    )
+
+
+def plan_to_dict(plan: Plan) -> dict[str, Any]:
+    """The JSON-ready mapping of ``plan`` (SPEC §9 key order, then the extra keys)."""
+    stats = {"expanded": 0, "generated": 0, "time_s": 0.0, "peak_memory_mb": 0.0}
+    stats.update(plan.stats)
+    out: dict[str, Any] = {
+        "format": PLAN_FORMAT,
+        "scenario": plan.scenario,
+        "planner": plan.planner,
+        "moves": plan.moves,
+        "status": plan.status,
+        "cost": plan.cost,
+        "waypoints": plan.waypoints.tolist(),
+        "stats": stats,
+    }
+    for key, value in plan.extra.items():
+        out.setdefault(key, value)
+    return out
+
+
+def read_plan(path: str | Path) -> Plan:
+    """Reads and validates the plan file at ``path``. Throws PlanError (bad file or content)."""
+    source = str(path)
+    try:
+        if Path(path).stat().st_size > _MAX_PLAN_BYTES:
+            raise PlanError(f"{source}: file is larger than {_MAX_PLAN_BYTES} bytes")
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as exc:
+        raise PlanError(f"{source}: cannot read the file: {exc}") from None
+    try:
+        data = json.loads(text, parse_constant=_reject_constant)
+    except (json.JSONDecodeError, ValueError) as exc:
+        raise PlanError(f"{source}: invalid JSON: {exc}") from None
+    return plan_from_dict(data, source)
+
+
+def write_plan(path: str | Path, plan: Plan) -> None:
+    """Writes ``plan`` as ``mccd-plan/1`` JSON, one waypoint per line; byte-identical for equal plans."""
+    data = plan_to_dict(plan)
+    lines = ["{"]
+    items = list(data.items())
+    for n, (key, value) in enumerate(items):
+        comma = "," if n < len(items) - 1 else ""
+        if key == "waypoints":
+            rows = [json.dumps(w, allow_nan=False) for w in value]
+            body = ",\n".join(f"    {row}" for row in rows)
+            lines.append(f'  "waypoints": [\n{body}\n  ]{comma}')
+        else:
+            lines.append(f"  {json.dumps(key)}: {json.dumps(value, allow_nan=False, sort_keys=False)}{comma}")
+    lines.append("}")
+    Path(path).write_text("\n".join(lines) + "\n", encoding="utf-8")
+
+
+def _reject_constant(name: str) -> float:
+    raise ValueError(f"{name} is not a finite number")

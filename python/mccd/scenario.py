@@ -1,0 +1,504 @@
+"""Scenario files: loading, the semantic checks and the loaded `Scenario`.
+
+A scenario file is validated in two phases, each reporting *all* of its errors at once in
+one `ScenarioError` (an `mccd.InvalidInputError`, hence also a `ValueError`):
+
+1. the schema (pydantic v2, strict: unknown keys, strings or booleans for numbers, NaN and
+   infinities are all rejected, every error with its field path);
+2. the semantics, once the schema holds: grid size and coverage, leading triangles, the
+   communication graph (SPEC §1-2), the margins (SPEC §3), the NFZ polygons and the safety of
+   the start and goal configurations (SPEC §4), all computed by ``mccd._core``.
+
+Field paths use the file's own keys with 0-based array positions, e.g.
+``cluster[1].leaders.goal[2]``; UAV numbers inside messages are 1-based (leaders 1..3).
+"""
+
+from __future__ import annotations
+
+import math
+import re
+import tomllib
+from dataclasses import dataclass
+from fractions import Fraction
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from pydantic import ValidationError
+
+from mccd import _core
+from mccd.scenario_schema import (
+    MAX_COORDINATE,
+    MAX_FOLLOWERS,
+    PAPER_GAINS,
+    AirspaceSpec,
+    ClusterSpec,
+    ControllerSpec,
+    FollowersSpec,
+    GridSpec,
+    Issue,
+    LeadersSpec,
+    NfzSpec,
+    PlannerSpec,
+    ScenarioError,
+    ScenarioSpec,
+    TimingSpec,
+    format_path,
+    schema_issues,
+)
+from mccd.stability import StabilityVerdict, theorem3_verdict
+
+__all__ = [
+    # the file format, re-exported from mccd.scenario_schema
+    "MAX_COORDINATE",
+    "MAX_FOLLOWERS",
+    "PAPER_GAINS",
+    "AirspaceSpec",
+    "ClusterSpec",
+    "ControllerSpec",
+    "FollowersSpec",
+    "GridSpec",
+    "Issue",
+    "LeadersSpec",
+    "NfzSpec",
+    "PlannerSpec",
+    "ScenarioError",
+    "ScenarioSpec",
+    "TimingSpec",
+    "format_path",
+    # loading
+    "MAX_FILE_BYTES",
+    "MAX_GRID_NODES",
+    "ClusterData",
+    "GridInfo",
+    "Scenario",
+    "load_scenario",
+    "parse_scenario",
+    "read_scenario_data",
+    "scenario_from_dict",
+    "validate_spec",
+]
+
+#: Largest grid (nodes over the airspace) a scenario may declare.
+MAX_GRID_NODES = 10**7
+#: Largest scenario file the loader reads (bytes).
+MAX_FILE_BYTES = 10 * 1024 * 1024
+
+# Relative tolerances of the loader's own geometric tests.
+_DEGENERATE_TOL = 1e-9  # |2 area| / (longest edge)^2 at or below this: degenerate triangle
+_GRID_TOL = 1e-9  # |(x - x0)/dx - round(.)| above this: not on a grid node
+
+
+# --------------------------------------------------------------------------------------------
+# Loaded scenario
+
+
+@dataclass(frozen=True)
+class GridInfo:
+    """The grid nodes inside the airspace: ``x0 + i dx`` for ``i_range[0] <= i <= i_range[1]``."""
+
+    x0: float
+    y0: float
+    dx: float
+    dy: float
+    i_range: tuple[int, int]
+    j_range: tuple[int, int]
+
+    @property
+    def shape(self) -> tuple[int, int]:
+        """(nx, ny): node counts along x and y."""
+        return (self.i_range[1] - self.i_range[0] + 1, self.j_range[1] - self.j_range[0] + 1)
+
+    @property
+    def num_nodes(self) -> int:
+        """nx * ny."""
+        nx, ny = self.shape
+        return nx * ny
+
+
+@dataclass(frozen=True, eq=False)
+class ClusterData:
+    """One validated cluster. Arrays are read-only; UAV indices here are 0-based."""
+
+    index: int
+    name: str
+    eps: float
+    positions: np.ndarray  # (N, 2) initial positions, leaders first (m)
+    in_neighbours: np.ndarray  # (N-3, 3) int, 0-based
+    start: np.ndarray  # (3, 2) leading triangle at the start (m)
+    goal: np.ndarray  # (3, 2) leading triangle at the goal (m)
+    weights: Any  # _core.CommunicationWeights
+    margins: Any  # _core.ClusterMargins
+    stability: StabilityVerdict  # Theorem 3 with the scenario's gains
+
+    @property
+    def num_uavs(self) -> int:
+        """N = 3 + number of followers."""
+        return int(self.positions.shape[0])
+
+    @property
+    def num_followers(self) -> int:
+        """N - 3."""
+        return self.num_uavs - 3
+
+    @property
+    def delta(self) -> float:
+        """Allowed deviation from the desired position (m), SPEC §3."""
+        return float(self.margins.delta)
+
+    @property
+    def lambda_min(self) -> float:
+        """Lower bound on lambda1 during every step, SPEC §3."""
+        return float(self.margins.lambda_min)
+
+
+@dataclass(frozen=True, eq=False)
+class Scenario:
+    """A validated scenario: the schema object plus numpy arrays and ``mccd._core`` objects."""
+
+    spec: ScenarioSpec
+    source: str
+    grid: GridInfo
+    clusters: tuple[ClusterData, ...]
+    nfzs: tuple[Any, ...]  # _core.ConvexPolygon, in file order
+    airspace: Any  # _core.Airspace
+    start: np.ndarray  # (m, 3, 2) all leading triangles at the start (m)
+    goal: np.ndarray  # (m, 3, 2) all leading triangles at the goal (m)
+
+    @property
+    def name(self) -> str:
+        """Scenario name (``name`` in the file)."""
+        return self.spec.name
+
+    @property
+    def seed(self) -> int:
+        """The scenario's seed for every random choice downstream."""
+        return self.spec.seed
+
+    @property
+    def num_clusters(self) -> int:
+        """m."""
+        return len(self.clusters)
+
+    @property
+    def margins(self) -> list[Any]:
+        """``ClusterMargins`` of every cluster, in file order."""
+        return [c.margins for c in self.clusters]
+
+    def positions(self, cluster: int) -> np.ndarray:
+        """(N, 2) initial positions of cluster ``cluster`` (0-based)."""
+        return self.clusters[cluster].positions
+
+    def in_neighbours(self, cluster: int) -> np.ndarray:
+        """(N-3, 3) 0-based in-neighbours of cluster ``cluster`` (0-based)."""
+        return self.clusters[cluster].in_neighbours
+
+    def safety_problem(self, mode: str = "certified") -> Any:
+        """The ``_core.SafetyProblem`` of this scenario (SPEC §4); ``mode`` is "certified" or "paper"."""
+        clusters = [
+            _core.ClusterSafety(c.start, c.margins.lambda_min, c.margins.delta, c.eps, c.name)
+            for c in self.clusters
+        ]
+        return _core.SafetyProblem(self.airspace, clusters, list(self.nfzs), mode)
+
+    def step_checker(self, mode: str = "certified") -> Any:
+        """A ``_core.StepChecker`` over :meth:`safety_problem`."""
+        return _core.StepChecker(self.safety_problem(mode))
+
+    def condition_subject(self, condition: Any) -> str:
+        """Names what a ``ConditionResult`` is about, e.g. "cluster 'a' and nfz 'blob'"."""
+        subject = f"cluster '{self.clusters[condition.cluster].name}'"
+        if condition.kind == "nfz" and 0 <= condition.other < len(self.spec.nfz):
+            subject += f" and nfz '{self.spec.nfz[condition.other].name}'"
+        elif condition.kind == "cluster_pair" and 0 <= condition.other < len(self.clusters):
+            subject = f"clusters '{self.clusters[condition.cluster].name}' and '{self.clusters[condition.other].name}'"
+        return subject
+
+    def step_durations(self, num_steps: int) -> np.ndarray:
+        """(num_steps,) durations T_k (s). Throws InvalidInputError when the file lists a different count."""
+        value = self.spec.timing.step_duration
+        if isinstance(value, list):
+            if len(value) != num_steps:
+                raise _core.InvalidInputError(
+                    f"{self.source}: timing.step_duration lists {len(value)} durations "
+                    f"but the plan has {num_steps} steps"
+                )
+            return np.array(value, dtype=float)
+        return np.full(num_steps, float(value))
+
+
+# --------------------------------------------------------------------------------------------
+# Loading
+
+
+def read_scenario_data(path: str | Path) -> dict[str, Any]:
+    """The parsed (not yet validated) TOML mapping of the file at ``path``. Throws ScenarioError."""
+    source = str(path)
+    try:
+        size = Path(path).stat().st_size
+        if size > MAX_FILE_BYTES:
+            raise ScenarioError(source, [Issue("", "size", f"file has {size} bytes, more than {MAX_FILE_BYTES}")])
+        raw = Path(path).read_bytes()
+    except OSError as exc:
+        raise ScenarioError(source, [Issue("", "io", f"cannot read the file: {exc.strerror or exc}")]) from None
+    try:
+        text = raw.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise ScenarioError(source, [Issue("", "toml", f"not UTF-8 text: {exc}")]) from None
+    return _parse_toml(text, source)
+
+
+def validate_spec(data: dict[str, Any], source: str = "<dict>") -> ScenarioSpec:
+    """Phase 1 only: the schema. Throws ScenarioError listing every schema error."""
+    try:
+        return ScenarioSpec.model_validate(data)
+    except ValidationError as exc:
+        raise ScenarioError(source, schema_issues(exc.errors())) from None
+
+
+def load_scenario(path: str | Path) -> Scenario:
+    """Reads, validates and returns the scenario at ``path``. Throws ScenarioError (all problems)."""
+    return scenario_from_dict(read_scenario_data(path), str(path))
+
+
+def parse_scenario(text: str, source: str = "<string>") -> Scenario:
+    """Validates TOML ``text`` (``source`` names it in messages). Throws ScenarioError."""
+    return scenario_from_dict(_parse_toml(text, source), source)
+
+
+def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario:
+    """Validates an already-parsed scenario mapping (schema, then semantics). Throws ScenarioError."""
+    spec = validate_spec(data, source)
+    issues: list[Issue] = []
+    scenario = _build(spec, source, issues)
+    if issues or scenario is None:
+        raise ScenarioError(source, issues)
+    return scenario
+
+
+def _parse_toml(text: str, source: str) -> dict[str, Any]:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as exc:
+        raise ScenarioError(source, [Issue("", "toml", f"invalid TOML: {exc}")]) from None
+
+
+# --------------------------------------------------------------------------------------------
+# Semantics (phase 2)
+
+
+def _frozen(array: np.ndarray) -> np.ndarray:
+    array = np.ascontiguousarray(array)
+    array.setflags(write=False)
+    return array
+
+
+def _fmt_point(p: np.ndarray) -> str:
+    return f"({p[0]:g}, {p[1]:g})"
+
+
+def _grid_range(lo: float, hi: float, origin: float, step: float) -> tuple[int, int]:
+    """Exact integer range of ``i`` with ``lo <= origin + i step <= hi`` (within _GRID_TOL steps)."""
+    tol = Fraction(_GRID_TOL)
+    a = (Fraction(lo) - Fraction(origin)) / Fraction(step)
+    b = (Fraction(hi) - Fraction(origin)) / Fraction(step)
+    return math.ceil(a - tol), math.floor(b + tol)
+
+
+def _check_grid(spec: ScenarioSpec, issues: list[Issue]) -> GridInfo | None:
+    a, g = spec.airspace, spec.grid
+    i_range = _grid_range(a.xmin, a.xmax, g.x0, g.dx)
+    j_range = _grid_range(a.ymin, a.ymax, g.y0, g.dy)
+    nx, ny = i_range[1] - i_range[0] + 1, j_range[1] - j_range[0] + 1
+    if nx < 1 or ny < 1:
+        axis = "x" if nx < 1 else "y"
+        issues.append(Issue("grid", "grid-empty", f"no grid node lies inside the airspace along {axis}"))
+        return None
+    if nx * ny > MAX_GRID_NODES:
+        issues.append(
+            Issue(
+                "grid",
+                "grid-size",
+                f"the grid has {nx * ny} nodes ({nx} x {ny}) over the airspace, more than the limit "
+                f"{MAX_GRID_NODES}; use a larger dx/dy or a smaller airspace",
+            )
+        )
+        return None
+    return GridInfo(g.x0, g.y0, g.dx, g.dy, i_range, j_range)
+
+
+def _check_names(spec: ScenarioSpec, issues: list[Issue]) -> None:
+    for key, items in (("cluster", spec.cluster), ("nfz", spec.nfz)):
+        seen: dict[str, int] = {}
+        for index, item in enumerate(items):
+            if item.name in seen:
+                issues.append(
+                    Issue(f"{key}[{index}].name", "duplicate-name",
+                          f"name '{item.name}' is already used by {key}[{seen[item.name]}]")
+                )
+            seen.setdefault(item.name, index)
+
+
+def _check_nfzs(spec: ScenarioSpec, issues: list[Issue]) -> list[Any] | None:
+    polygons = []
+    for index, nfz in enumerate(spec.nfz):
+        try:
+            vertices = np.array(nfz.vertices, dtype=float).reshape(-1, 2)
+            polygons.append(_core.ConvexPolygon(vertices, f"nfz '{nfz.name}'"))
+        except _core.InvalidInputError as exc:
+            issues.append(Issue(f"nfz[{index}].vertices", "nfz", str(exc)))
+    return polygons if len(polygons) == len(spec.nfz) else None
+
+
+def _check_leaders_placement(
+    path: str, name: str, which: str, points: np.ndarray, spec: ScenarioSpec, grid: GridInfo | None, issues: list[Issue]
+) -> bool:
+    """Every leader inside the airspace and on a grid node. Returns True when all are."""
+    a = spec.airspace
+    ok = True
+    for leader, p in enumerate(points):
+        where = f"{path}[{leader}]"
+        label = f"cluster '{name}': leader {leader + 1} {which} {_fmt_point(p)}"
+        if not (a.xmin <= p[0] <= a.xmax and a.ymin <= p[1] <= a.ymax):
+            issues.append(Issue(where, "leader-outside-airspace",
+                                f"{label} is outside the airspace [{a.xmin:g}, {a.xmax:g}] x [{a.ymin:g}, {a.ymax:g}]"))
+            ok = False
+            continue
+        if grid is None:
+            continue
+        k = np.array([(p[0] - grid.x0) / grid.dx, (p[1] - grid.y0) / grid.dy])
+        if np.any(np.abs(k - np.round(k)) > _GRID_TOL):
+            near = np.array([grid.x0, grid.y0]) + np.round(k) * np.array([grid.dx, grid.dy])
+            issues.append(Issue(where, "leader-off-grid",
+                                f"{label} is not on a grid node; nearest node {_fmt_point(near)}"))
+            ok = False
+    return ok
+
+
+def _is_degenerate(points: np.ndarray) -> tuple[bool, float]:
+    """(degenerate?, twice the signed area) of a (3, 2) triangle, relative to its longest edge."""
+    e1, e2 = points[1] - points[0], points[2] - points[0]
+    area2 = float(e1[0] * e2[1] - e1[1] * e2[0])
+    longest = float(max(np.sum((points[[1, 2, 2]] - points[[0, 0, 1]]) ** 2, axis=1)))
+    return (longest == 0.0 or abs(area2) <= _DEGENERATE_TOL * longest), area2
+
+
+_FOLLOWER_RE = re.compile(r"follower (\d+)")
+
+
+def _check_cluster(
+    index: int, cluster: ClusterSpec, spec: ScenarioSpec, grid: GridInfo | None, issues: list[Issue]
+) -> ClusterData | None:
+    """All per-cluster semantic checks; returns the cluster when none failed."""
+    base = f"cluster[{index}]"
+    name = cluster.name
+    count = len(issues)
+    start = np.array(cluster.leaders.start, dtype=float)
+    goal = np.array(cluster.leaders.goal, dtype=float)
+    _check_leaders_placement(f"{base}.leaders.start", name, "start", start, spec, grid, issues)
+    _check_leaders_placement(f"{base}.leaders.goal", name, "goal", goal, spec, grid, issues)
+
+    start_degenerate, start_area2 = _is_degenerate(start)
+    goal_degenerate, goal_area2 = _is_degenerate(goal)
+    for degenerate, area2, which, points in ((start_degenerate, start_area2, "start", start),
+                                             (goal_degenerate, goal_area2, "goal", goal)):
+        if degenerate:
+            issues.append(Issue(f"{base}.leaders.{which}", "degenerate-triangle",
+                                f"cluster '{name}': the {which} leading triangle "
+                                f"{', '.join(_fmt_point(p) for p in points)} is degenerate "
+                                f"(area {abs(area2) / 2:.3g} m^2)"))
+    if start_degenerate:
+        return None  # nothing below is defined without an invertible D0
+
+    follower_positions = np.array(cluster.followers.positions, dtype=float).reshape(-1, 2)
+    positions = np.vstack([start, follower_positions])
+    in_neighbours = np.array(cluster.followers.in_neighbours, dtype=np.int64).reshape(-1, 3) - 1
+
+    weights = None
+    try:
+        weights = _core.communication_weights(positions, in_neighbours, name)
+    except _core.InvalidInputError as exc:
+        path = f"{base}.followers.in_neighbours"
+        match = _FOLLOWER_RE.search(str(exc))
+        if match and 4 <= int(match.group(1)) <= positions.shape[0]:
+            path += f"[{int(match.group(1)) - 4}]"
+        code = "not-hurwitz" if "Hurwitz" in str(exc) else "communication"
+        issues.append(Issue(path, code, str(exc)))
+    if weights is not None and not weights.hurwitz:
+        issues.append(Issue(f"{base}.followers.in_neighbours", "not-hurwitz",
+                            f"cluster '{name}': A is not Hurwitz (largest real eigenvalue "
+                            f"{weights.max_real_eigenvalue:.6g}); every follower must be reached from a leader"))
+
+    margins = None
+    try:
+        margins = _core.compute_margins(positions, cluster.eps, cluster.lambda_min, cluster.delta, name)
+    except _core.InvalidInputError as exc:
+        issues.append(Issue(base, "margins", str(exc)))
+
+    lambda_min = margins.lambda_min if margins is not None else cluster.lambda_min
+    if not goal_degenerate:
+        q, _ = _core.affine_map(start, goal)
+        det = float(np.linalg.det(q))
+        if det <= 0.0 or np.sign(goal_area2) != np.sign(start_area2):
+            issues.append(Issue(f"{base}.leaders.goal", "mirrored-goal",
+                                f"cluster '{name}': the goal triangle is a mirror image of the start "
+                                f"(det Q = {det:.6g} <= 0); a fold of the swarm is never valid"))
+        elif lambda_min is not None:
+            lambda1 = float(_core.singular_values(q)[0])
+            if lambda1 < lambda_min:
+                issues.append(Issue(f"{base}.leaders.goal", "goal-deformation",
+                                    f"cluster '{name}': the goal triangle deforms the start one to "
+                                    f"lambda1 = {lambda1:.6g} < lambda_min = {lambda_min:.6g}"))
+
+    stability = None
+    if weights is not None:
+        stability = theorem3_verdict(np.asarray(weights.eigenvalues_A), spec.controller.gains)
+        if not stability.stable:
+            issues.append(Issue("controller", "theorem3",
+                                f"cluster '{name}': the gains fail Theorem 3 for eigenvalue mu = "
+                                f"{stability.worst_mu:.6g} of A (a root has real part "
+                                f"{stability.max_real_root:.6g} >= 0)"))
+
+    if len(issues) > count or weights is None or margins is None or stability is None:
+        return None
+    return ClusterData(
+        index=index, name=name, eps=cluster.eps,
+        positions=_frozen(positions), in_neighbours=_frozen(in_neighbours),
+        start=_frozen(start), goal=_frozen(goal),
+        weights=weights, margins=margins, stability=stability,
+    )
+
+
+def _check_configurations(scenario: Scenario, issues: list[Issue]) -> None:
+    """Start and goal configurations must satisfy every clearance condition (SPEC §4)."""
+    checker = scenario.step_checker()
+    for which, config in (("start", scenario.start), ("goal", scenario.goal)):
+        certificate = checker.certify_configuration(config)
+        if certificate.valid:
+            continue
+        for condition in certificate.conditions:
+            if condition.satisfied:
+                continue
+            cluster = scenario.clusters[condition.cluster]
+            issues.append(Issue(f"cluster[{cluster.index}].leaders.{which}", f"{which}-clearance",
+                                f"the {which} configuration violates the {condition.kind} condition for "
+                                f"{scenario.condition_subject(condition)}: {condition.describe()} "
+                                f"(margin {condition.margin:.6g})"))
+
+
+def _build(spec: ScenarioSpec, source: str, issues: list[Issue]) -> Scenario | None:
+    grid = _check_grid(spec, issues)
+    _check_names(spec, issues)
+    nfzs = _check_nfzs(spec, issues)
+    clusters = [_check_cluster(j, c, spec, grid, issues) for j, c in enumerate(spec.cluster)]
+    if issues or grid is None or nfzs is None or any(c is None for c in clusters):
+        return None
+    a = spec.airspace
+    scenario = Scenario(
+        spec=spec, source=source, grid=grid, clusters=tuple(clusters), nfzs=tuple(nfzs),
+        airspace=_core.Airspace(a.xmin, a.xmax, a.ymin, a.ymax),
+        start=_frozen(np.stack([c.start for c in clusters])),
+        goal=_frozen(np.stack([c.goal for c in clusters])),
+    )
+    _check_configurations(scenario, issues)
+    return None if issues else scenario

@@ -1,0 +1,295 @@
+"""The scenario file format: strict pydantic v2 models of the TOML tables, and its errors.
+
+Strict means: unknown keys, strings or booleans where numbers belong, floats where integers
+belong, NaN and infinities are all rejected, each with its field path
+(``cluster[1].leaders.goal[2]``, 0-based array positions). `mccd.scenario` adds the semantic
+checks and the loaded `Scenario`; ``scenarios/README.md`` documents every key.
+"""
+
+from __future__ import annotations
+
+import difflib
+import typing
+from dataclasses import dataclass
+from typing import Annotated, Any, Union
+
+from pydantic import BaseModel, ConfigDict, Discriminator, Field, Tag, field_validator, model_validator
+
+from mccd import _core
+
+__all__ = [
+    "MAX_COORDINATE",
+    "MAX_FOLLOWERS",
+    "PAPER_GAINS",
+    "AirspaceSpec",
+    "ClusterSpec",
+    "ControllerSpec",
+    "FollowersSpec",
+    "GridSpec",
+    "Issue",
+    "LeadersSpec",
+    "NfzSpec",
+    "PlannerSpec",
+    "ScenarioError",
+    "ScenarioSpec",
+    "TimingSpec",
+    "format_path",
+    "schema_issues",
+]
+
+#: Most followers one cluster may have (A is a dense (K, K) matrix in the core).
+MAX_FOLLOWERS = 1000
+#: The paper's outer-loop gains g1..g4 (SPEC §7).
+PAPER_GAINS = (30.9375, 52.8438, 33.6875, 9.5)
+
+
+# --------------------------------------------------------------------------------------------
+# Errors
+
+
+@dataclass(frozen=True)
+class Issue:
+    """One problem found in a scenario: field path, stable code and message."""
+
+    path: str
+    code: str
+    message: str
+
+    def format(self, source: str) -> str:
+        """``source: path: message`` (the path is omitted when empty)."""
+        return f"{source}: {self.path}: {self.message}" if self.path else f"{source}: {self.message}"
+
+
+class ScenarioError(_core.InvalidInputError):
+    """A scenario file is invalid. ``issues`` lists every problem found; ``source`` names the file."""
+
+    def __init__(self, source: str, issues: list[Issue]):
+        self.source = source
+        self.issues = list(issues)
+        lines = [issue.format(source) for issue in self.issues]
+        if len(lines) > 1:
+            lines.insert(0, f"{source}: {len(lines)} errors")
+        super().__init__("\n".join(lines))
+
+
+# --------------------------------------------------------------------------------------------
+# Schema (phase 1)
+
+#: Largest |coordinate| or length (m) a file may hold; keeps every square and product finite.
+MAX_COORDINATE = 1e9
+
+Coordinate = Annotated[float, Field(ge=-MAX_COORDINATE, le=MAX_COORDINATE)]
+Length = Annotated[float, Field(gt=0, le=MAX_COORDINATE)]
+Point = Annotated[list[Coordinate], Field(min_length=2, max_length=2)]
+TrianglePoints = Annotated[list[Point], Field(min_length=3, max_length=3)]
+# UAV numbers are range-checked by the core (with the follower named); here only kept in int32.
+UavNumber = Annotated[int, Field(ge=-(2**31) + 2, le=2**31 - 1)]
+Triple = Annotated[list[UavNumber], Field(min_length=3, max_length=3)]
+PositiveFloat = Annotated[float, Field(gt=0)]
+PositiveInt = Annotated[int, Field(gt=0)]
+
+
+def _number_or_list(value: Any) -> str:
+    return "<list>" if isinstance(value, list) else "<number>"
+
+
+# Tags start with "<" so that format_path can drop them from error locations.
+StepDuration = Annotated[
+    Union[
+        Annotated[PositiveFloat, Tag("<number>")],
+        Annotated[list[PositiveFloat], Field(min_length=1), Tag("<list>")],
+    ],
+    Discriminator(_number_or_list),
+]
+
+
+class _Strict(BaseModel):
+    model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
+
+
+class AirspaceSpec(_Strict):
+    """``[airspace]``: the rectangle ``[xmin, xmax] x [ymin, ymax]`` (m) at altitude ``z`` (m)."""
+
+    xmin: Coordinate
+    xmax: Coordinate
+    ymin: Coordinate
+    ymax: Coordinate
+    z: Length = 10.0
+
+    @model_validator(mode="after")
+    def _ordered(self) -> AirspaceSpec:
+        if not self.xmin < self.xmax:
+            raise ValueError(f"xmin = {self.xmin:g} must be < xmax = {self.xmax:g}")
+        if not self.ymin < self.ymax:
+            raise ValueError(f"ymin = {self.ymin:g} must be < ymax = {self.ymax:g}")
+        return self
+
+
+class GridSpec(_Strict):
+    """``[grid]``: nodes ``(x0 + i dx, y0 + j dy)`` for integers ``i, j`` (m)."""
+
+    x0: Coordinate = 0.0
+    y0: Coordinate = 0.0
+    dx: Length
+    dy: Length
+
+
+class NfzSpec(_Strict):
+    """``[[nfz]]``: a convex no-fly zone, vertices (m) in either orientation."""
+
+    name: Annotated[str, Field(min_length=1)]
+    vertices: list[Point]
+
+
+class LeadersSpec(_Strict):
+    """``leaders``: the leading triangle at the start and at the goal, (3, 2) each (m)."""
+
+    start: TrianglePoints
+    goal: TrianglePoints
+
+
+class FollowersSpec(_Strict):
+    """``followers``: initial positions (K, 2) (m) and in-neighbours (K, 3), 1-based UAV numbers."""
+
+    positions: Annotated[list[Point], Field(max_length=MAX_FOLLOWERS)] = []
+    in_neighbours: Annotated[list[Triple], Field(max_length=MAX_FOLLOWERS)] = []
+
+    @model_validator(mode="after")
+    def _same_length(self) -> FollowersSpec:
+        if len(self.positions) != len(self.in_neighbours):
+            raise ValueError(
+                f"{len(self.positions)} positions but {len(self.in_neighbours)} in_neighbours rows; "
+                "each follower needs exactly one row of three in-neighbours"
+            )
+        return self
+
+
+class ClusterSpec(_Strict):
+    """``[[cluster]]``: one cluster; give ``lambda_min``, ``delta`` or both (SPEC §3)."""
+
+    name: Annotated[str, Field(min_length=1)]
+    eps: Length
+    lambda_min: Annotated[float, Field(gt=0, le=1)] | None = None
+    delta: Length | None = None
+    leaders: LeadersSpec
+    followers: FollowersSpec = FollowersSpec()
+
+    @model_validator(mode="after")
+    def _margin_given(self) -> ClusterSpec:
+        if self.lambda_min is None and self.delta is None:
+            raise ValueError("give lambda_min, delta or both (SPEC §3)")
+        return self
+
+
+class TimingSpec(_Strict):
+    """``[timing]``: duration of each step (s), one value for all steps or one per step."""
+
+    step_duration: StepDuration = 20.0
+
+
+class ControllerSpec(_Strict):
+    """``[controller]``: outer-loop gains g1..g4 (P56-P57) and yaw gains (P51)."""
+
+    g1: PositiveFloat = PAPER_GAINS[0]
+    g2: PositiveFloat = PAPER_GAINS[1]
+    g3: PositiveFloat = PAPER_GAINS[2]
+    g4: PositiveFloat = PAPER_GAINS[3]
+    k_psi: PositiveFloat = 4.0
+    k_psi_dot: PositiveFloat = 4.0
+
+    @property
+    def gains(self) -> tuple[float, float, float, float]:
+        """(g1, g2, g3, g4)."""
+        return (self.g1, self.g2, self.g3, self.g4)
+
+
+class PlannerSpec(_Strict):
+    """``[planner]``: grid moves (8 or 4) and resource limits; ``max_expansions`` unset = no limit."""
+
+    moves: int = 8
+    time_limit_s: PositiveFloat = 600.0
+    max_expansions: PositiveInt | None = None
+    max_memory_mb: PositiveFloat = 4096.0
+
+    @field_validator("moves")
+    @classmethod
+    def _moves(cls, value: int) -> int:
+        if value not in (4, 8):
+            raise ValueError(f"moves must be 8 or 4, got {value}")
+        return value
+
+
+class ScenarioSpec(_Strict):
+    """The whole scenario file, as written."""
+
+    name: Annotated[str, Field(min_length=1)]
+    description: str = ""
+    seed: Annotated[int, Field(ge=0)] = 0
+    airspace: AirspaceSpec
+    grid: GridSpec
+    nfz: list[NfzSpec] = []
+    cluster: Annotated[list[ClusterSpec], Field(min_length=1)]
+    timing: TimingSpec = TimingSpec()
+    controller: ControllerSpec = ControllerSpec()
+    planner: PlannerSpec = PlannerSpec()
+
+
+def format_path(loc: tuple[Any, ...]) -> str:
+    """pydantic location -> ``cluster[1].leaders.goal[2]`` (union tags dropped)."""
+    out = ""
+    for part in loc:
+        if isinstance(part, int):
+            out += f"[{part}]"
+        elif isinstance(part, str) and part.startswith("<"):
+            continue
+        else:
+            out += f".{part}" if out else str(part)
+    return out
+
+
+def _model_at(loc: tuple[Any, ...]) -> type[BaseModel] | None:
+    """The schema model that holds the field at ``loc`` (for "did you mean" hints)."""
+    model: type[BaseModel] | None = ScenarioSpec
+    for part in loc:
+        if isinstance(part, int) or (isinstance(part, str) and part.startswith("<")):
+            continue
+        if model is None or part not in model.model_fields:
+            return None
+        model = _find_model(model.model_fields[part].annotation)
+    return model
+
+
+def _find_model(annotation: Any) -> type[BaseModel] | None:
+    if isinstance(annotation, type) and issubclass(annotation, BaseModel):
+        return annotation
+    for arg in typing.get_args(annotation):
+        found = _find_model(arg)
+        if found is not None:
+            return found
+    return None
+
+
+def _schema_issue(error: dict[str, Any]) -> Issue:
+    loc = tuple(error["loc"])
+    path = format_path(loc)
+    kind = error["type"]
+    if kind == "extra_forbidden":
+        model = _model_at(loc[:-1])
+        known = sorted(model.model_fields) if model is not None else []
+        hint = difflib.get_close_matches(str(loc[-1]), known, n=1)
+        message = "unknown key" + (f"; did you mean '{hint[0]}'?" if hint else "")
+        if known:
+            message += f" (known keys: {', '.join(known)})"
+        return Issue(path, "schema", message)
+    message = error["msg"]
+    if message.startswith("Value error, "):
+        message = message[len("Value error, ") :]
+    if kind not in ("missing", "value_error") and "input" in error:
+        shown = repr(error["input"])
+        message += f", got {shown if len(shown) <= 60 else shown[:57] + '...'}"
+    return Issue(path, "schema", message)
+
+
+def schema_issues(errors: list[dict[str, Any]]) -> list[Issue]:
+    """pydantic ``ValidationError.errors()`` -> one `Issue` per error, with field path and hint."""
+    return [_schema_issue(e) for e in errors]
