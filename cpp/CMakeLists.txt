@@ -10,6 +10,11 @@ add_library(mccd_core STATIC
   src/safety/safety_problem.cpp
   src/safety/step_checker.cpp
   src/safety/certified_minimum.cpp
+  src/planning/grid.cpp
+  src/planning/heuristics.cpp
+  src/planning/infeasibility.cpp
+  src/planning/joint_astar.cpp
+  src/planning/plan_result.cpp
   src/core/build_info.cpp
 )
 add_library(mccd::core ALIAS mccd_core)

@@ -1,0 +1,63 @@
+#pragma once
+/// Admissible, consistent heuristics for the joint grid A* (SPEC §5).
+///
+/// States are 6m grid coordinates: (i, k) of leader l of cluster j at positions 6j + 2l, +1.
+///
+/// * Lattice (joint cost): on the free lattice where every coordinate moves by -1, 0 or +1 per
+///   step at cost s sqrt(#coordinates moved), s = min(dx, dy), the exact cost-to-go is
+///   h* = s sum_{t>=1} sqrt(#{j : n_j >= t}), n_j = |coordinate j - its goal|.
+///   Proof: a schedule is a 0/1 matrix (coordinates x steps) with row sums >= n_j. Its column
+///   sums are majorised by the conjugate partition of n (Gale-Ryser), and sum_t sqrt(c_t) is
+///   Schur-concave, so moving every unfinished coordinate in every step is optimal. Every real
+///   step is such a lattice step (8 moves; 4 moves are a subset) at cost >= s sqrt(#moved), and
+///   every real path is a lattice path: h* is admissible; being an exact cost-to-go of a
+///   relaxation it is consistent.
+/// * Obstacle-aware (joint cost): d_l = shortest path length of leader l alone to its goal
+///   through grid nodes and edges that keep distance >= delta + eps from every NFZ (a leader is a
+///   vertex of its triangle, so every valid step moves it along such an edge). For a joint path
+///   with per-step leader lengths v_t, sum_t ||v_t||_2 >= ||sum_t v_t||_2 >= ||d||_2 (Minkowski;
+///   each leader's total length is >= d_l), so h_obs = ||d||_2 is admissible; |d_l(q) - d_l(q')|
+///   <= |step of l| makes it consistent. The maximum of consistent heuristics is consistent.
+/// * Sum cost: sum_l d_l (obstacle-aware), or sum of octile / Manhattan distances (lattice), or of
+///   Euclidean distances: each is a sum of per-leader consistent bounds.
+/// A leader whose goal cannot be reached in its own graph gives h = +inf: the state is dead.
+#include <cstdint>
+#include <vector>
+
+#include "mccd/planning/grid.hpp"
+#include "mccd/planning/plan_result.hpp"
+#include "mccd/safety/step_checker.hpp"
+
+namespace mccd {
+
+using Cell = std::int16_t;
+
+class Heuristic {
+ public:
+  /// `goal` holds the 6m goal coordinates. Builds the per-leader distance fields (one Dijkstra
+  /// per leader over the grid) when the heuristic kind needs them.
+  Heuristic(const StepChecker& checker, const Grid& grid, const std::vector<Cell>& goal, const PlannerSettings& settings);
+
+  /// h of a joint state of 6m coordinates (metres); +inf when a leader cannot reach its goal.
+  double operator()(const Cell* state) const;
+
+  /// Leader l's obstacle-aware distance to its goal from node (i, k) (metres, +inf unreachable).
+  double leader_distance(int leader, int i, int k) const;
+  bool has_leader_fields() const { return !fields_.empty(); }
+  /// Bytes held by the distance fields.
+  std::size_t memory_bytes() const { return fields_.size() * sizeof(float); }
+
+ private:
+  double lattice(const Cell* state) const;
+  void build_fields(const StepChecker& checker);
+
+  const Grid& grid_;
+  std::vector<Cell> goal_;
+  PlannerSettings settings_;
+  int leaders_ = 0;
+  double step_ = 1;               // min(dx, dy)
+  std::vector<double> sqrt_int_;  // sqrt(k), k = 0..6m
+  std::vector<float> fields_;     // leaders_ x (nx * ny)
+};
+
+}  // namespace mccd

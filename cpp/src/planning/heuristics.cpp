@@ -1,0 +1,157 @@
+#include "mccd/planning/heuristics.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <functional>
+#include <limits>
+#include <queue>
+
+#include "mccd/geometry/distance.hpp"
+
+namespace mccd {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+// True when the segment [a, b] (a point when a == b) keeps distance >= r from every NFZ.
+bool segment_clear(const SafetyProblem& problem, const Vec2& a, const Vec2& b, double r) {
+  const Vec2 seg[2] = {a, b};
+  const Vec2 lo = a.cwiseMin(b), hi = a.cwiseMax(b);
+  for (const ConvexPolygon& poly : problem.nfzs) {
+    if (box_distance(lo, hi, poly.lower, poly.upper) >= r) continue;
+    if (convex_polygon_distance(seg, 2, poly.vertices.data(), static_cast<int>(poly.vertices.size())) < r) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Heuristic::Heuristic(const StepChecker& checker, const Grid& grid, const std::vector<Cell>& goal,
+                     const PlannerSettings& settings)
+    : grid_(grid), goal_(goal), settings_(settings), leaders_(static_cast<int>(goal.size() / 2)) {
+  step_ = std::min(grid.dx, grid.dy);
+  sqrt_int_.resize(goal.size() + 1);
+  for (std::size_t k = 0; k < sqrt_int_.size(); ++k) sqrt_int_[k] = std::sqrt(static_cast<double>(k));
+  if (settings.heuristic == HeuristicKind::Max) build_fields(checker);
+}
+
+void Heuristic::build_fields(const StepChecker& checker) {
+  const SafetyProblem& problem = checker.problem();
+  const int nx = grid_.nx, ny = grid_.ny;
+  const std::size_t nodes = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
+  fields_.assign(static_cast<std::size_t>(leaders_) * nodes, std::numeric_limits<float>::infinity());
+  const auto& moves = leader_moves(settings_.moves);
+  for (int l = 0; l < leaders_; ++l) {
+    const ClusterSafety& c = problem.clusters[static_cast<std::size_t>(l / 3)];
+    const double r = c.delta + c.eps;
+    auto node_ok = [&](int i, int k) {
+      const Vec2 p = grid_.point(i, k);
+      return problem.airspace.clearance(p) >= 0 && segment_clear(problem, p, p, r);
+    };
+    float* dist = fields_.data() + static_cast<std::size_t>(l) * nodes;
+    const int gi = goal_[2 * l], gk = goal_[2 * l + 1];
+    if (!node_ok(gi, gk)) continue;
+    // Dijkstra from the goal; the graph is undirected, so these are distances to the goal.
+    using Item = std::pair<double, int>;
+    std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+    std::vector<double> best(nodes, kInf);
+    std::vector<char> usable(nodes, -1);  // -1 unknown, 0 no, 1 yes
+    const int goal_index = gk * nx + gi;
+    best[goal_index] = 0;
+    open.push({0.0, goal_index});
+    while (!open.empty()) {
+      const auto [d, idx] = open.top();
+      open.pop();
+      if (d > best[idx]) continue;
+      dist[idx] = static_cast<float>(d);
+      const int i = idx % nx, k = idx / nx;
+      const Vec2 p = grid_.point(i, k);
+      for (const auto& mv : moves) {
+        if (mv[0] == 0 && mv[1] == 0) continue;
+        const int ni = i + mv[0], nk = k + mv[1];
+        if (ni < 0 || nk < 0 || ni >= nx || nk >= ny) continue;
+        const int nidx = nk * nx + ni;
+        if (usable[nidx] < 0) usable[nidx] = node_ok(ni, nk) ? 1 : 0;
+        if (!usable[nidx]) continue;
+        const Vec2 q = grid_.point(ni, nk);
+        const double nd = d + (q - p).norm();
+        if (nd >= best[nidx]) continue;
+        if (!segment_clear(problem, p, q, r)) continue;
+        best[nidx] = nd;
+        open.push({nd, nidx});
+      }
+    }
+  }
+  // float rounding must not overestimate: nudge every finite distance down by a relative 1e-6.
+  for (float& v : fields_)
+    if (std::isfinite(v)) v = static_cast<float>(static_cast<double>(v) * (1 - 1e-6));
+}
+
+double Heuristic::leader_distance(int leader, int i, int k) const {
+  const std::size_t nodes = static_cast<std::size_t>(grid_.nx) * static_cast<std::size_t>(grid_.ny);
+  return fields_[static_cast<std::size_t>(leader) * nodes + static_cast<std::size_t>(k) * grid_.nx + i];
+}
+
+double Heuristic::lattice(const Cell* state) const {
+  // h* = s sum_k sqrt(k) (n_(k) - n_(k+1)) with n sorted in decreasing order.
+  int n[96];
+  const int count = 2 * leaders_;
+  int* buf = n;
+  std::vector<int> heap_buf;
+  if (count > 96) {
+    heap_buf.resize(static_cast<std::size_t>(count));
+    buf = heap_buf.data();
+  }
+  for (int j = 0; j < count; ++j) buf[j] = std::abs(state[j] - goal_[j]);
+  std::sort(buf, buf + count, std::greater<>());
+  double h = 0;
+  for (int k = 0; k < count; ++k) {
+    const int next = k + 1 < count ? buf[k + 1] : 0;
+    if (buf[k] == 0) break;
+    h += sqrt_int_[k + 1] * (buf[k] - next);
+  }
+  return step_ * h;
+}
+
+double Heuristic::operator()(const Cell* state) const {
+  const bool joint = settings_.cost == CostKind::Joint;
+  if (settings_.heuristic == HeuristicKind::Euclidean) {
+    double acc = 0;
+    for (int l = 0; l < leaders_; ++l) {
+      const double ex = (state[2 * l] - goal_[2 * l]) * grid_.dx, ey = (state[2 * l + 1] - goal_[2 * l + 1]) * grid_.dy;
+      acc += joint ? ex * ex + ey * ey : std::sqrt(ex * ex + ey * ey);
+    }
+    return joint ? std::sqrt(acc) : acc;
+  }
+  double h_lattice;
+  if (joint) {
+    h_lattice = lattice(state);
+  } else {
+    // Per-leader octile (8 moves) or Manhattan (4 moves) distance.
+    h_lattice = 0;
+    for (int l = 0; l < leaders_; ++l) {
+      const double ax = std::abs(state[2 * l] - goal_[2 * l]) * grid_.dx, ay = std::abs(state[2 * l + 1] - goal_[2 * l + 1]) * grid_.dy;
+      h_lattice += settings_.moves == MoveSet::Four ? ax + ay
+                                                   : std::max(ax, ay) + (std::sqrt(2.0) - 1) * std::min(ax, ay);
+    }
+    if (settings_.moves == MoveSet::Eight && grid_.dx != grid_.dy) {
+      // Octile with unequal spacings: fall back to the straight-line distance (still a lower bound).
+      h_lattice = 0;
+      for (int l = 0; l < leaders_; ++l) {
+        const double ax = (state[2 * l] - goal_[2 * l]) * grid_.dx, ay = (state[2 * l + 1] - goal_[2 * l + 1]) * grid_.dy;
+        h_lattice += std::sqrt(ax * ax + ay * ay);
+      }
+    }
+  }
+  if (fields_.empty()) return h_lattice;
+  double acc = 0;
+  for (int l = 0; l < leaders_; ++l) {
+    const double d = leader_distance(l, state[2 * l], state[2 * l + 1]);
+    if (!std::isfinite(d)) return kInf;
+    acc += joint ? d * d : d;
+  }
+  return std::max(h_lattice, joint ? std::sqrt(acc) : acc);
+}
+
+}  // namespace mccd

@@ -1,0 +1,240 @@
+#include <doctest/doctest.h>
+
+#include <cmath>
+#include <functional>
+#include <map>
+#include <queue>
+
+#include "mccd/core/errors.hpp"
+#include "mccd/planning/heuristics.hpp"
+#include "mccd/planning/joint_astar.hpp"
+#include "test_support.hpp"
+
+using namespace mccd;
+
+namespace {
+
+struct Instance {
+  SafetyProblem problem;
+  Grid grid;
+  std::vector<Vec2> start, goal;
+};
+
+// Oracle: uniform-cost search over the fully expanded joint graph. Successors are every joint
+// move (all leaders independently) that the StepChecker accepts: per-cluster conditions for each
+// cluster's move, pair conditions for every combination. No heuristic, no decomposition, no cache.
+struct BruteForce {
+  double cost = INFINITY;
+  bool exhausted = true;  // false when the node cap was hit (instance skipped)
+};
+
+BruteForce brute_force(const StepChecker& checker, const Grid& grid, const std::vector<Vec2>& start,
+                       const std::vector<Vec2>& goal, MoveSet set, long node_cap) {
+  const auto& lm = leader_moves(set);
+  const int m = checker.num_clusters();
+  using State = std::vector<int>;
+  auto to_state = [&](const std::vector<Vec2>& pts) {
+    State s;
+    for (const Vec2& p : pts) {
+      const auto c = grid.cell_of(p, "p");
+      s.push_back(c[0]);
+      s.push_back(c[1]);
+    }
+    return s;
+  };
+  auto pos = [&](const State& s, int leader) { return grid.point(s[2 * leader], s[2 * leader + 1]); };
+  const State s0 = to_state(start), goal_state = to_state(goal);
+  std::map<State, double> dist;
+  std::map<std::pair<int, State>, std::vector<std::vector<int>>> cluster_lists;  // memo: same set, computed once
+  using Item = std::pair<double, State>;
+  std::priority_queue<Item, std::vector<Item>, std::greater<>> open;
+  dist[s0] = 0;
+  open.push({0, s0});
+  long settled = 0;
+  BruteForce out;
+  while (!open.empty()) {
+    auto [d, s] = open.top();
+    open.pop();
+    if (d > dist[s]) continue;
+    if (s == goal_state) {
+      out.cost = d;
+      return out;
+    }
+    if (++settled > node_cap) {
+      out.exhausted = false;
+      return out;
+    }
+    // Every cluster's moves that keep it on the grid and pass its own conditions.
+    std::vector<std::vector<std::vector<int>>> per_cluster(static_cast<std::size_t>(m));
+    for (int j = 0; j < m; ++j) {
+      const std::pair<int, State> key{j, State(s.begin() + 6 * j, s.begin() + 6 * j + 6)};
+      if (auto it = cluster_lists.find(key); it != cluster_lists.end()) {
+        per_cluster[j] = it->second;
+        continue;
+      }
+      const int n = static_cast<int>(lm.size());
+      for (int code = 0; code < n * n * n; ++code) {
+        std::vector<int> moved(6);
+        bool inside = true;
+        int c = code;
+        for (int l = 0; l < 3; ++l) {
+          const auto& mv = lm[static_cast<std::size_t>(c % n)];
+          c /= n;
+          moved[2 * l] = s[6 * j + 2 * l] + mv[0];
+          moved[2 * l + 1] = s[6 * j + 2 * l + 1] + mv[1];
+          inside = inside && moved[2 * l] >= 0 && moved[2 * l] < grid.nx && moved[2 * l + 1] >= 0 && moved[2 * l + 1] < grid.ny;
+        }
+        if (!inside) continue;
+        Triangle f, t;
+        for (int l = 0; l < 3; ++l) {
+          f[l] = pos(s, 3 * j + l);
+          t[l] = grid.point(moved[2 * l], moved[2 * l + 1]);
+        }
+        if (checker.cluster_step_valid(j, f.data(), t.data())) per_cluster[j].push_back(moved);
+      }
+      cluster_lists[key] = per_cluster[j];
+    }
+    // Cartesian product, whole joint step re-checked.
+    std::vector<std::size_t> pick(static_cast<std::size_t>(m), 0);
+    bool empty = false;
+    for (const auto& v : per_cluster) empty = empty || v.empty();
+    if (empty) continue;
+    std::vector<Vec2> from(static_cast<std::size_t>(3 * m)), to(static_cast<std::size_t>(3 * m));
+    for (int l = 0; l < 3 * m; ++l) from[l] = pos(s, l);
+    for (;;) {
+      State next;
+      for (int j = 0; j < m; ++j) next.insert(next.end(), per_cluster[j][pick[j]].begin(), per_cluster[j][pick[j]].end());
+      if (next != s) {
+        for (int l = 0; l < 3 * m; ++l) to[l] = pos(next, l);
+        bool pairs = true;
+        for (int a = 0; a < m && pairs; ++a)
+          for (int b = a + 1; b < m && pairs; ++b)
+            pairs = checker.pair_ok(a, b, &from[3 * a], &to[3 * a], &from[3 * b], &to[3 * b]);
+        if (pairs) {
+          double sq = 0;
+          for (int l = 0; l < 3 * m; ++l) sq += (to[l] - from[l]).squaredNorm();
+          const double nd = d + std::sqrt(sq);
+          auto it = dist.find(next);
+          if (it == dist.end() || nd < it->second) {
+            dist[next] = nd;
+            open.push({nd, next});
+          }
+        }
+      }
+      int j = 0;
+      while (j < m && ++pick[j] == per_cluster[j].size()) pick[j++] = 0;
+      if (j == m) break;
+    }
+  }
+  return out;
+}
+
+// A random tiny instance: grid nx x ny (spacing 1), m clusters, up to 2 NFZs off the grid nodes.
+bool random_instance(test::Rng& rng, int m, Instance& out) {
+  // Tiny grids keep the fully expanded joint graph small enough for the oracle.
+  Grid grid;
+  grid.nx = m == 1 ? 3 + static_cast<int>(rng.uniform(0, 2.999)) : 2 * m;
+  grid.ny = m == 1 ? 3 + static_cast<int>(rng.uniform(0, 1.999)) : 3;
+  SafetyProblem p;
+  p.airspace = {0, static_cast<double>(grid.nx - 1), 0, static_cast<double>(grid.ny - 1)};
+  auto random_triangle = [&](int col_lo, int col_hi) {
+    for (int attempt = 0; attempt < 100; ++attempt) {
+      Triangle t;
+      for (int l = 0; l < 3; ++l)
+        t[l] = grid.point(col_lo + static_cast<int>(rng.uniform(0, col_hi - col_lo + 0.999)), static_cast<int>(rng.uniform(0, grid.ny - 0.001)));
+      if (std::abs(orient(t[0], t[1], t[2])) > 0.5) return t;
+    }
+    return Triangle{grid.point(col_lo, 0), grid.point(col_lo + 1, 0), grid.point(col_lo, 1)};
+  };
+  const int width = grid.nx / m;
+  std::vector<Vec2> start, goal;
+  for (int j = 0; j < m; ++j) {
+    const int lo = m == 1 ? 0 : j * width, hi = m == 1 ? grid.nx - 1 : j * width + width - 1;
+    const Triangle s = random_triangle(lo, hi);
+    Triangle g = random_triangle(lo, hi);
+    if (m > 1) {
+      // The goal: the start shifted anywhere on the grid, one leader nudged by a cell at random.
+      Vec2 lo_c = s[0].cwiseMin(s[1]).cwiseMin(s[2]), hi_c = s[0].cwiseMax(s[1]).cwiseMax(s[2]);
+      auto pick = [&](double a, double b) { return std::floor(rng.uniform(a, b + 0.999)); };
+      // Three clusters: stay near the own band of columns, or the goals rarely fit together.
+      const double sx_lo = m == 3 ? std::max(-lo_c.x(), -1.0) : -lo_c.x();
+      const double sx_hi = m == 3 ? std::min(grid.nx - 1 - hi_c.x(), 1.0) : grid.nx - 1 - hi_c.x();
+      const Vec2 shift(pick(sx_lo, sx_hi), pick(-lo_c.y(), grid.ny - 1 - hi_c.y()));
+      for (int l = 0; l < 3; ++l) g[l] = s[l] + shift;
+      Vec2& nudged = g[static_cast<int>(rng.uniform(0, 2.999))];
+      const Vec2 candidate = nudged + Vec2(pick(-1, 1), pick(-1, 1));
+      if (candidate.x() >= 0 && candidate.y() >= 0 && candidate.x() <= grid.nx - 1 && candidate.y() <= grid.ny - 1) nudged = candidate;
+    }
+    if (orient(s[0], s[1], s[2]) * orient(g[0], g[1], g[2]) < 0) std::swap(g[1], g[2]);
+    // Several clusters: a tight deformation bound keeps the joint graph small for the oracle.
+    const double lambda_min = m == 1 ? rng.uniform(0.25, 0.7) : rng.uniform(0.75, 0.95);
+    p.clusters.push_back({s, lambda_min, 0.03, 0.05, ""});
+    start.insert(start.end(), s.begin(), s.end());
+    goal.insert(goal.end(), g.begin(), g.end());
+  }
+  const int nfzs = static_cast<int>(rng.uniform(0, m == 3 ? 1.999 : 2.999));
+  for (int o = 0; o < nfzs; ++o) {
+    const Vec2 c = rng.point(0.2, 0.8).cwiseProduct(Vec2(grid.nx - 1, grid.ny - 1));
+    const double r = rng.uniform(0.1, 0.35);
+    p.nfzs.push_back(make_convex_polygon({c + Vec2(-r, -r), c + Vec2(r, -r * 0.5), c + Vec2(r * 0.7, r), c + Vec2(-r, r * 0.8)}, "nfz"));
+  }
+  const StepChecker checker(p);
+  if (!checker.is_valid_configuration(start.data()) || !checker.is_valid_configuration(goal.data())) return false;
+  out = {p, grid, start, goal};
+  return true;
+}
+
+}  // namespace
+
+TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instances") {
+  test::Rng rng(424242);
+  int compared = 0, infeasible = 0, solved = 0;
+  int per_m[4] = {0, 0, 0, 0};
+  int attempts = 0;
+  while ((per_m[1] < 150 || per_m[2] < 45 || per_m[3] < 15) && attempts < 30000) {
+    ++attempts;
+    const int m = 1 + attempts % 3;
+    if (per_m[m] >= (m == 1 ? 150 : (m == 2 ? 45 : 15))) continue;
+    Instance in;
+    if (!random_instance(rng, m, in)) continue;
+    const StepChecker checker(in.problem);
+    const MoveSet set = attempts % 2 ? MoveSet::Eight : MoveSet::Four;
+    const BruteForce oracle = brute_force(checker, in.grid, in.start, in.goal, set, m == 1 ? 3000 : (m == 2 ? 1500 : 300));
+    if (!oracle.exhausted) continue;
+    PlannerSettings s;
+    s.moves = set;
+    const PlanResult r = plan_astar(checker, in.grid, in.start, in.goal, s);
+    ++compared;
+    ++per_m[m];
+    if (std::isinf(oracle.cost)) {
+      ++infeasible;
+      CHECK(r.status == PlanStatus::NoSolution);
+      continue;
+    }
+    ++solved;
+    REQUIRE(r.status == PlanStatus::Solved);
+    CHECK(r.objective == doctest::Approx(oracle.cost).epsilon(1e-12));
+    // Every returned step is re-certified; the plan starts and ends where it must.
+    CHECK(r.waypoints.front() == in.start);
+    CHECK(r.waypoints.back() == in.goal);
+    for (std::size_t k = 1; k < r.waypoints.size(); ++k) CHECK(checker.is_valid_step(r.waypoints[k - 1].data(), r.waypoints[k].data()));
+    // Each acceleration off, and the weaker heuristics: the same optimal cost.
+    for (int variant = 0; variant < 4; ++variant) {
+      PlannerSettings v = s;
+      v.operator_decomposition = variant != 0;
+      v.move_cache = variant != 1;
+      v.heuristic = variant == 2 ? HeuristicKind::Euclidean : (variant == 3 ? HeuristicKind::Lattice : HeuristicKind::Max);
+      v.diagnose = variant != 3;
+      const PlanResult rv = plan_astar(checker, in.grid, in.start, in.goal, v);
+      REQUIRE(rv.status == PlanStatus::Solved);
+      CHECK(rv.objective == doctest::Approx(oracle.cost).epsilon(1e-12));
+    }
+  }
+  MESSAGE("compared " << compared << " instances (" << per_m[1] << ", " << per_m[2] << ", " << per_m[3]
+                       << " with 1, 2, 3 clusters): " << solved << " solved, " << infeasible << " infeasible");
+  CHECK(compared >= 200);
+  CHECK(per_m[2] >= 40);
+  CHECK(per_m[3] >= 10);
+  CHECK(solved >= 100);
+  CHECK(infeasible >= 5);
+}
