@@ -10,6 +10,7 @@ void bind_errors(py::module_& m);
 void bind_geometry(py::module_& m);
 void bind_deformation(py::module_& m);
 void bind_safety(py::module_& m);
+void bind_planning(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "mccd compiled core: continuum deformation, margins and the certified step checker";
@@ -17,6 +18,7 @@ PYBIND11_MODULE(_core, m) {
   bind_geometry(m);
   bind_deformation(m);
   bind_safety(m);
+  bind_planning(m);
   m.attr("HAVE_OMPL") = mccd::have_ompl();
   m.attr("OMPL_VERSION") = mccd::ompl_version();
 }

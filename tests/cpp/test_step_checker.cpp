@@ -157,7 +157,7 @@ TEST_CASE("airspace: a leader leaving the airspace is caught with the exit beta"
   CHECK(witness == doctest::Approx(48.0 / 60.0).epsilon(1e-9));
 }
 
-TEST_CASE("certified valid steps have no violation at 10,001 samples; rejected ones are real or grazing") {
+TEST_CASE("certified valid steps have no violation at 10,001 samples, rejected ones are real or grazing") {
   test::Rng rng(2024);
   const std::vector<Vec2> wall{Vec2(-2, -3), Vec2(3, -4), Vec2(4, 1), Vec2(-1, 2)};
   int valid = 0, invalid = 0;

@@ -95,15 +95,22 @@ double Heuristic::leader_distance(int leader, int i, int k) const {
 
 double Heuristic::lattice(const Cell* state) const {
   // h* = s sum_k sqrt(k) (n_(k) - n_(k+1)) with n sorted in decreasing order.
+  // With 8 moves the counts are the 6m coordinates' distances; with 4 moves a leader moves one
+  // cell per step along one axis, so its count is its Manhattan distance (3m counts).
   int n[96];
-  const int count = 2 * leaders_;
+  const bool four = settings_.moves == MoveSet::Four;
+  const int count = four ? leaders_ : 2 * leaders_;
   int* buf = n;
   std::vector<int> heap_buf;
   if (count > 96) {
     heap_buf.resize(static_cast<std::size_t>(count));
     buf = heap_buf.data();
   }
-  for (int j = 0; j < count; ++j) buf[j] = std::abs(state[j] - goal_[j]);
+  if (four) {
+    for (int l = 0; l < count; ++l) buf[l] = std::abs(state[2 * l] - goal_[2 * l]) + std::abs(state[2 * l + 1] - goal_[2 * l + 1]);
+  } else {
+    for (int j = 0; j < count; ++j) buf[j] = std::abs(state[j] - goal_[j]);
+  }
   std::sort(buf, buf + count, std::greater<>());
   double h = 0;
   for (int k = 0; k < count; ++k) {
@@ -152,6 +159,132 @@ double Heuristic::operator()(const Cell* state) const {
     acc += joint ? d * d : d;
   }
   return std::max(h_lattice, joint ? std::sqrt(acc) : acc);
+}
+
+double Heuristic::lattice_completion_bound(const Cell* state, int first_free, double assigned_sq) const {
+  const bool four = settings_.moves == MoveSet::Four;
+  const int per_leader = four ? 1 : 2;
+  const int count = per_leader * leaders_;
+  const int first = per_leader * first_free;
+  int n[96];
+  std::vector<int> heap_buf;
+  int* buf = n;
+  if (count > 96) {
+    heap_buf.resize(static_cast<std::size_t>(count));
+    buf = heap_buf.data();
+  }
+  int top = 0;
+  for (int l = 0; l < leaders_; ++l) {
+    const int nx = std::abs(state[2 * l] - goal_[2 * l]), ny = std::abs(state[2 * l + 1] - goal_[2 * l + 1]);
+    if (four) {
+      buf[l] = nx + ny;
+    } else {
+      buf[2 * l] = nx;
+      buf[2 * l + 1] = ny;
+    }
+  }
+  for (int j = 0; j < count; ++j) top = std::max(top, buf[j]);
+  // c[t] = #{j : n_j >= t}, a[t] = #{free j : n_j == t} (stack arrays for ordinary grids).
+  int c_stack[256], a_stack[256];
+  std::vector<int> c_heap, a_heap;
+  int* c = c_stack;
+  int* a = a_stack;
+  if (top + 2 > 256) {
+    c_heap.assign(static_cast<std::size_t>(top) + 2, 0);
+    a_heap.assign(static_cast<std::size_t>(top) + 2, 0);
+    c = c_heap.data();
+    a = a_heap.data();
+  } else {
+    std::fill(c, c + top + 2, 0);
+    std::fill(a, a + top + 2, 0);
+  }
+  for (int j = 0; j < count; ++j) {
+    ++c[buf[j]];
+    if (j >= first) ++a[buf[j]];
+  }
+  for (int t = top - 1; t >= 0; --t) c[t] += c[t + 1];
+  double h = 0;
+  for (int t = 1; t <= top; ++t) h += sqrt_int_[static_cast<std::size_t>(c[t])];
+  double gains[96];
+  int ng = 0;
+  for (int j = first; j < count && ng < 96; ++j) {
+    const int t = buf[j];
+    if (t == 0) continue;
+    const int rest = c[t] - a[t];
+    gains[ng++] = sqrt_int_[static_cast<std::size_t>(rest + 1)] - sqrt_int_[static_cast<std::size_t>(rest)];
+  }
+  std::sort(gains, gains + ng, std::greater<>());
+  double best = std::sqrt(assigned_sq) + step_ * h, gained = 0;
+  for (int r = 1; r <= ng; ++r) {
+    gained += gains[r - 1];
+    best = std::min(best, std::sqrt(assigned_sq + step_ * step_ * r) + step_ * (h - gained));
+  }
+  return best;
+}
+
+void ClusterSwap::prepare(const Cell* base, int cluster) {
+  cluster_ = cluster;
+  const bool four = h_.settings_.moves == MoveSet::Four;
+  others_.clear();
+  for (int l = 0; l < h_.leaders_; ++l) {
+    if (l / 3 == cluster) continue;
+    const int nx = std::abs(base[2 * l] - h_.goal_[2 * l]), ny = std::abs(base[2 * l + 1] - h_.goal_[2 * l + 1]);
+    if (four) {
+      others_.push_back(nx + ny);
+    } else {
+      others_.push_back(nx);
+      others_.push_back(ny);
+    }
+  }
+  std::sort(others_.begin(), others_.end(), std::greater<>());
+  before_sq = after_sq = 0;
+  if (h_.fields_.empty()) return;
+  for (int l = 0; l < h_.leaders_; ++l) {
+    if (l / 3 == cluster) continue;
+    const double d = h_.leader_distance(l, base[2 * l], base[2 * l + 1]);
+    (l / 3 < cluster ? before_sq : after_sq) += d * d;
+  }
+}
+
+double ClusterSwap::lattice(const Cell* cells6) const {
+  const bool four = h_.settings_.moves == MoveSet::Four;
+  int mine[6];
+  int count = 0;
+  for (int l = 0; l < 3; ++l) {
+    const int g = 2 * (3 * cluster_ + l);
+    const int nx = std::abs(cells6[2 * l] - h_.goal_[g]), ny = std::abs(cells6[2 * l + 1] - h_.goal_[g + 1]);
+    if (four) {
+      mine[count++] = nx + ny;
+    } else {
+      mine[count++] = nx;
+      mine[count++] = ny;
+    }
+  }
+  for (int i = 1; i < count; ++i)  // insertion sort, decreasing: at most 6 values
+    for (int k = i; k > 0 && mine[k - 1] < mine[k]; --k) std::swap(mine[k - 1], mine[k]);
+  // Merge the two decreasing lists: h* = s sum_k sqrt(k) (n_(k) - n_(k+1)).
+  double h = 0;
+  std::size_t a = 0;
+  int b = 0, k = 0, current = -1;
+  const std::size_t na = others_.size();
+  while (a < na || b < count) {
+    const int v = (b >= count || (a < na && others_[a] >= mine[b])) ? others_[a++] : mine[b++];
+    if (v == 0) break;
+    if (current >= 0) h += h_.sqrt_int_[static_cast<std::size_t>(k)] * (current - v);
+    current = v;
+    ++k;
+  }
+  if (current > 0) h += h_.sqrt_int_[static_cast<std::size_t>(k)] * current;
+  return h_.step_ * h;
+}
+
+double ClusterSwap::cluster_distance_sq(const Cell* cells6) const {
+  double acc = 0;
+  for (int l = 0; l < 3; ++l) {
+    const double d = h_.leader_distance(3 * cluster_ + l, cells6[2 * l], cells6[2 * l + 1]);
+    acc += d * d;
+  }
+  return acc;
 }
 
 }  // namespace mccd

@@ -11,7 +11,9 @@
 ///   Schur-concave, so moving every unfinished coordinate in every step is optimal. Every real
 ///   step is such a lattice step (8 moves; 4 moves are a subset) at cost >= s sqrt(#moved), and
 ///   every real path is a lattice path: h* is admissible; being an exact cost-to-go of a
-///   relaxation it is consistent.
+///   relaxation it is consistent. With 4 moves a leader moves one cell along one axis per step
+///   (squared length >= s^2), so the same argument applies to the 3m leaders' Manhattan
+///   distances n_l instead of the 6m coordinates: a stronger bound for that move set.
 /// * Obstacle-aware (joint cost): d_l = shortest path length of leader l alone to its goal
 ///   through grid nodes and edges that keep distance >= delta + eps from every NFZ (a leader is a
 ///   vertex of its triangle, so every valid step moves it along such an edge). For a joint path
@@ -44,10 +46,19 @@ class Heuristic {
   /// Leader l's obstacle-aware distance to its goal from node (i, k) (metres, +inf unreachable).
   double leader_distance(int leader, int i, int k) const;
   bool has_leader_fields() const { return !fields_.empty(); }
+  /// Lower bound on (cost of the current step) + h*(after it) for an operator-decomposition
+  /// node: leaders before `first_free` have moved (squared step length so far `assigned_sq`),
+  /// the rest may still move. A coordinate moving towards its goal lowers h* by at most
+  /// s (sqrt(c_t - a_t + 1) - sqrt(c_t - a_t)) (c_t: coordinates at distance >= t, a_t: free ones
+  /// at exactly t; the marginal gains within a layer grow, so this is their maximum); moving
+  /// away never lowers it. With r free coordinates moving, the step costs >= sqrt(assigned_sq +
+  /// s^2 r): the bound is the minimum over r of that plus h* minus the r largest gains.
+  double lattice_completion_bound(const Cell* state, int first_free, double assigned_sq) const;
   /// Bytes held by the distance fields.
   std::size_t memory_bytes() const { return fields_.size() * sizeof(float); }
 
  private:
+  friend class ClusterSwap;
   double lattice(const Cell* state) const;
   void build_fields(const StepChecker& checker);
 
@@ -58,6 +69,27 @@ class Heuristic {
   double step_ = 1;               // min(dx, dy)
   std::vector<double> sqrt_int_;  // sqrt(k), k = 0..6m
   std::vector<float> fields_;     // leaders_ x (nx * ny)
+};
+
+/// Fast heuristic parts of children that differ from a base state only in one cluster's
+/// coordinates (the operator-decomposition expansion): the other clusters' part is computed once
+/// per expansion. Joint cost, lattice and obstacle-aware parts, exactly as Heuristic computes them.
+class ClusterSwap {
+ public:
+  explicit ClusterSwap(const Heuristic& h) : h_(h) {}
+  /// Base state (6m coordinates) and the cluster whose coordinates the children change.
+  void prepare(const Cell* base, int cluster);
+  /// Lattice h* of the child whose cluster coordinates are `cells6`.
+  double lattice(const Cell* cells6) const;
+  /// Sum of d_l^2 over the cluster's three leaders at `cells6` (+inf when one is cut off).
+  double cluster_distance_sq(const Cell* cells6) const;
+  double before_sq = 0;  ///< sum of d_l^2 over clusters before `cluster` (+inf when cut off)
+  double after_sq = 0;   ///< the same over clusters after it
+
+ private:
+  const Heuristic& h_;
+  int cluster_ = 0;
+  std::vector<int> others_;  // the other coordinates' (or leaders') counts, decreasing
 };
 
 }  // namespace mccd

@@ -38,6 +38,10 @@ struct PlannerSettings {
   bool operator_decomposition = true;  ///< assign one cluster's move per intermediate node
   bool move_cache = true;              ///< cache each cluster's own move validity
   bool diagnose = true;                ///< run the infeasibility diagnosis before the search
+  /// Partial expansion generates (and certifies) only children with f <= F + window, F the f at
+  /// which the node is taken from the open list; the node returns for the rest. In units of
+  /// min(dx, dy); a large value generates every child at once (plain A*).
+  double partial_expansion_window = 0.5;
   /// Throws InvalidInputError naming the field.
   void validate() const;
 };
@@ -49,7 +53,8 @@ std::string to_string(PlanStatus status);
 /// Effort counters of one run.
 struct PlanStats {
   long long expanded = 0;               ///< full nodes expanded
-  long long intermediate_expanded = 0;  ///< operator-decomposition nodes expanded
+  long long intermediate_expanded = 0;  ///< operator-decomposition node expansions (partial ones included)
+  long long reexpanded = 0;             ///< later partial expansions of full nodes (the next f layer)
   long long generated = 0;              ///< nodes pushed to the open list
   long long reopened = 0;               ///< closed full nodes reached again with a smaller cost
   long long step_checks = 0;            ///< certified checks computed (per-cluster steps and cluster pairs)
