@@ -11,6 +11,9 @@ void bind_geometry(py::module_& m);
 void bind_deformation(py::module_& m);
 void bind_safety(py::module_& m);
 void bind_planning(py::module_& m);
+void bind_trajectory(py::module_& m);
+void bind_dynamics(py::module_& m);
+void bind_sim(py::module_& m);
 
 PYBIND11_MODULE(_core, m) {
   m.doc() = "mccd compiled core: continuum deformation, margins and the certified step checker";
@@ -19,6 +22,9 @@ PYBIND11_MODULE(_core, m) {
   bind_deformation(m);
   bind_safety(m);
   bind_planning(m);
+  bind_trajectory(m);
+  bind_dynamics(m);
+  bind_sim(m);
   m.attr("HAVE_OMPL") = mccd::have_ompl();
   m.attr("OMPL_VERSION") = mccd::ompl_version();
 }

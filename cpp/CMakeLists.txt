@@ -16,6 +16,20 @@ add_library(mccd_core STATIC
   src/planning/joint_astar.cpp
   src/planning/plan_result.cpp
   src/core/build_info.cpp
+  src/trajectory/quintic.cpp
+  src/trajectory/desired_trajectory.cpp
+  src/dynamics/quadcopter_model.cpp
+  src/dynamics/feedback_linearisation.cpp
+  src/dynamics/controller_gains.cpp
+  src/dynamics/outer_loop.cpp
+  src/dynamics/theorem3.cpp
+  src/sim/sim_setup.cpp
+  src/sim/swarm_model.cpp
+  src/sim/proximity.cpp
+  src/sim/nfz_clearance.cpp
+  src/sim/step_audit.cpp
+  src/sim/simulate.cpp
+  src/sim/lattice_layout.cpp
 )
 add_library(mccd::core ALIAS mccd_core)
 target_include_directories(mccd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)

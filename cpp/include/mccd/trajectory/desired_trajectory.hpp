@@ -1,0 +1,87 @@
+#pragma once
+/// Global desired trajectories of every UAV from a plan, SPEC §6: leaders move on straight segments
+/// with the quintic beta(t) (P34), followers follow r_i,HT = sum_l alpha_il p_l(t) (P14). 3-D with
+/// constant altitude z; derivatives up to the 4th are analytic.
+#include <vector>
+
+#include <Eigen/Core>
+
+#include "mccd/core/types.hpp"
+
+namespace mccd {
+
+/// Desired positions and time derivatives of order 0..max_order of every UAV at one time, as
+/// structure of arrays: derivative d of UAV i is (x, y, z)[d * num_uavs + i] (m/s^d).
+/// UAVs are numbered cluster by cluster (cluster j holds cluster_offsets[j] .. cluster_offsets[j+1]-1),
+/// leaders first within each cluster.
+struct DesiredSample {
+  int max_order = 0;
+  int num_uavs = 0;
+  std::vector<double> x, y, z;
+};
+
+/// The desired trajectory of a whole plan. Times are seconds from the plan's start (t = 0 at
+/// waypoint 0). Before t = 0 every UAV holds its start, after the last waypoint its goal.
+class DesiredTrajectory {
+ public:
+  /// `initial_positions[j]`: cluster j's initial x-y positions (N_j, 2), rows 0-2 the leaders.
+  /// `waypoints`: row-major (K, m, 3, 2) leader positions (m), K = num_waypoints >= 1, m clusters.
+  /// `step_durations`: one value for all K-1 steps or K-1 values (s). `altitude`: z (m).
+  /// Throws InvalidInputError when the sizes disagree, a value is not finite, a duration is <= 0,
+  /// a leading triangle is degenerate, or waypoint 0 is not the clusters' initial leaders (the
+  /// message names cluster, leader and both positions).
+  DesiredTrajectory(const std::vector<PointsRM>& initial_positions, const std::vector<double>& waypoints,
+                    int num_waypoints, const std::vector<double>& step_durations, double altitude);
+
+  /// m.
+  int num_clusters() const { return num_clusters_; }
+  /// N, all clusters together.
+  int num_uavs() const { return num_uavs_; }
+  /// K.
+  int num_waypoints() const { return num_waypoints_; }
+  /// K - 1.
+  int num_steps() const { return num_waypoints_ - 1; }
+  /// Time of the last waypoint (s).
+  double duration() const { return times_.back(); }
+  /// Flight altitude z (m).
+  double altitude() const { return altitude_; }
+  /// Times of the waypoints t_0 = 0 .. t_{K-1} (s), size K.
+  const std::vector<double>& waypoint_times() const { return times_; }
+  /// Size m + 1: first UAV index of every cluster, then the total.
+  const std::vector<int>& cluster_offsets() const { return offsets_; }
+  /// Followers' barycentric coordinates in their cluster's initial leading triangle, (N_j - 3, 3).
+  const Eigen::MatrixXd& alpha(int cluster) const { return alpha_[cluster]; }
+  /// Leader l of cluster j at waypoint k (m).
+  Vec2 waypoint(int k, int j, int l) const;
+
+  /// Which polynomial piece describes time t: -1 before t = 0 (hold the start), k for step k
+  /// (t_k <= t < t_{k+1}), num_steps() from the last waypoint on (hold the goal).
+  int piece_at(double t) const;
+
+  /// Size of the buffer leader_states writes: 3 m leaders x 5 orders x 2 coordinates.
+  int leader_state_size() const { return 30 * num_clusters_; }
+
+  /// Leaders' desired x-y and derivatives 0..4 at time t from the polynomial of `piece` (which need
+  /// not contain t: a step's quintic is then extended, which the integrator uses to keep each RK4
+  /// step on one smooth piece), for clusters [first_cluster, end_cluster) (end_cluster < 0: all).
+  /// Writes out[(((j - first_cluster) * 3 + l) * 5 + d) * 2 + c], c = 0 (x), 1 (y). `piece` must be
+  /// in [-1, num_steps()] and the range valid (not checked: inner-loop function).
+  void leader_states(double t, int piece, double* out, int first_cluster = 0, int end_cluster = -1) const;
+
+  /// All UAVs at time t, derivative orders 0..max_order. Throws InvalidInputError unless
+  /// 0 <= max_order <= 4 and t is finite. Reuses `out`'s storage when it is large enough.
+  void evaluate(double t, int max_order, DesiredSample& out) const;
+
+ private:
+  int num_clusters_ = 0;
+  int num_uavs_ = 0;
+  int num_waypoints_ = 0;
+  double altitude_ = 0;
+  std::vector<double> waypoints_;  // (K, m, 3, 2)
+  std::vector<double> times_;      // (K,)
+  std::vector<double> durations_;  // (K-1,)
+  std::vector<int> offsets_;       // (m+1,)
+  std::vector<Eigen::MatrixXd> alpha_;
+};
+
+}  // namespace mccd

@@ -1,0 +1,50 @@
+#include "mccd/sim/lattice_layout.hpp"
+
+#include <cmath>
+#include <vector>
+
+#include "mccd/core/errors.hpp"
+
+namespace mccd {
+
+int lattice_follower_count(int order) { return order < 3 ? 0 : (order - 1) * (order - 2) / 2; }
+
+SimCluster lattice_layout(const Triangle& leaders, int order, const std::string& name) {
+  require(order >= 1 && order <= 2000, "lattice_layout: order must be in 1..2000, got " + std::to_string(order));
+  for (const Vec2& p : leaders) require(p.allFinite(), "lattice_layout: a leader position is not finite");
+  const double scale = std::max((leaders[1] - leaders[0]).squaredNorm(), (leaders[2] - leaders[0]).squaredNorm());
+  require(std::abs(orient(leaders[0], leaders[1], leaders[2])) > 1e-9 * scale, "lattice_layout: the leading triangle is degenerate");
+  const int n = order;
+  const int followers = lattice_follower_count(n);
+  // UAV index of lattice point (a, b) (c = n - a - b): corners are the leaders, interior points
+  // followers in order of (a, b); -1 for the other boundary points (no UAV there).
+  std::vector<int> index(static_cast<std::size_t>((n + 1) * (n + 1)), -1);
+  auto at = [&](int a, int b) -> int& { return index[static_cast<std::size_t>(a * (n + 1) + b)]; };
+  at(n, 0) = 0;
+  at(0, n) = 1;
+  at(0, 0) = 2;
+  SimCluster c;
+  c.name = name;
+  c.initial_positions.resize(3 + followers, 2);
+  c.in_neighbours.resize(followers, 3);
+  for (int l = 0; l < 3; ++l) c.initial_positions.row(l) = leaders[l].transpose();
+  int next = 3;
+  for (int a = 1; a < n; ++a)
+    for (int b = 1; a + b < n; ++b) {
+      at(a, b) = next;
+      const double wa = static_cast<double>(a) / n, wb = static_cast<double>(b) / n;
+      c.initial_positions.row(next) = (wa * leaders[0] + wb * leaders[1] + (1.0 - wa - wb) * leaders[2]).transpose();
+      ++next;
+    }
+  for (int a = 1; a < n; ++a)
+    for (int b = 1; a + b < n; ++b) {
+      const int f = at(a, b) - 3;
+      if (a >= 2 && b >= 2 && n - a - b >= 2)
+        c.in_neighbours.row(f) << at(a + 1, b - 1), at(a, b + 1), at(a - 1, b);
+      else
+        c.in_neighbours.row(f) << 0, 1, 2;
+    }
+  return c;
+}
+
+}  // namespace mccd
