@@ -20,6 +20,10 @@ from mccd._core import (
     SafetyProblem,
     StepCertificate,
     StepChecker,
+    Grid,
+    PlannerSettings,
+    PlanResult,
+    plan_astar,
     affine_map,
     barycentric,
     communication_weights,
@@ -50,6 +54,7 @@ from mccd.scenario import (
 )
 from mccd.stability import StabilityVerdict, theorem3_verdict
 from mccd.verify import PlanVerification, PlanViolation, verify_plan
+from mccd.planning import plan, plan_result_to_plan, planner_grid
 
 __version__ = "0.1.0"
 
@@ -111,5 +116,13 @@ __all__ = [
     "PlanVerification",
     "PlanViolation",
     "verify_plan",
+    # planning
+    "Grid",
+    "PlannerSettings",
+    "PlanResult",
+    "plan",
+    "plan_astar",
+    "plan_result_to_plan",
+    "planner_grid",
     "__version__",
 ]

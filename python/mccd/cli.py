@@ -1,7 +1,7 @@
 """The ``mccd`` command line (SPEC §9). Thin: parsing, calling the library, printing.
 
-Exit codes: 0 success, 1 the plan is not certified (``verify``), 2 bad input. ``plan``
-(3 no plan, 4 limit hit), ``simulate``, ``run`` and ``bench`` come later.
+Exit codes: 0 success, 1 the plan is not certified (``verify``), 2 bad input, 3 no plan exists
+(``plan``), 4 a planner limit was hit (``plan``).
 """
 
 from __future__ import annotations
@@ -19,7 +19,8 @@ from rich.table import Table
 
 from mccd import _core
 from mccd.layout import generate_followers
-from mccd.plan_io import read_plan
+from mccd.plan_io import read_plan, write_plan
+from mccd.planning import STATUS_EXIT, plan, plan_result_to_plan
 from mccd.scenario import Scenario, load_scenario, parse_scenario, read_scenario_data, validate_spec
 from mccd.toml_format import dumps_toml
 from mccd.verify import verify_plan
@@ -78,6 +79,24 @@ def _cmd_verify(args: argparse.Namespace, console: Console) -> int:
     for violation in result.violations:
         console.print(f"  {violation.describe()}", markup=False, soft_wrap=True)
     return EXIT_VIOLATION
+
+
+def _cmd_plan(args: argparse.Namespace, console: Console) -> int:
+    scenario = load_scenario(args.scenario)
+    moves = scenario.spec.planner.moves if args.moves is None else args.moves
+    result = plan(scenario, planner=args.planner, moves=moves, cost=args.cost, time_limit=args.time_limit,
+                  max_expansions=args.max_expansions, max_memory_mb=args.max_memory_mb)
+    s = result.stats
+    console.print(f"{result.status}: expanded {s.expanded}, generated {s.generated}, "
+                  f"{s.step_checks} step certificates, {s.time_s:.3f} s, peak {s.peak_memory_mb:.1f} MB")
+    if not result.solved:
+        if result.diagnosis.message:
+            console.print(f"  {result.diagnosis.message}", markup=False, soft_wrap=True)
+        return STATUS_EXIT.get(result.status, EXIT_BAD_INPUT)
+    write_plan(args.out, plan_result_to_plan(scenario, result, planner=args.planner, moves=moves, cost_kind=args.cost))
+    console.print(f"plan: {len(result.waypoints) - 1} step(s), cost {result.cost:.6g} (P44), "
+                  f"objective {result.objective:.6g} ({args.cost}) -> {args.out}")
+    return EXIT_OK
 
 
 def _cmd_generate_followers(args: argparse.Namespace, console: Console) -> int:
@@ -144,6 +163,19 @@ def _parser() -> argparse.ArgumentParser:
     verify.add_argument("--mode", choices=("certified", "paper"), default="certified",
                         help="safety conditions: SPEC §4 (certified) or the paper's Props 4-5")
     verify.set_defaults(handler=_cmd_verify)
+
+    planp = sub.add_parser("plan", help="plan the leaders with the optimal grid A*",
+                           formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    planp.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
+    planp.add_argument("--out", required=True, metavar="PLAN.json", help="where to write the plan")
+    planp.add_argument("--planner", default="astar", help="astar (OMPL planners: ompl-<name>, when built)")
+    planp.add_argument("--moves", type=int, choices=(8, 4), default=None, help="grid moves (default: scenario)")
+    planp.add_argument("--cost", choices=("joint", "sum"), default="joint",
+                       help="joint: P44 step length in the joint leader space; sum: leaders' own path lengths")
+    planp.add_argument("--time-limit", type=float, default=None, metavar="S", help="seconds (default: scenario)")
+    planp.add_argument("--max-expansions", type=_non_negative_int, default=None, metavar="N")
+    planp.add_argument("--max-memory-mb", type=float, default=None, metavar="M")
+    planp.set_defaults(handler=_cmd_plan)
 
     generate = sub.add_parser("generate-followers", help="write a seeded follower layout into a scenario",
                               formatter_class=argparse.ArgumentDefaultsHelpFormatter)
