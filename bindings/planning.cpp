@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "conversions.hpp"
+#include "mccd/planning/independence_detection.hpp"
 #include "mccd/planning/joint_astar.hpp"
 
 namespace py = pybind11;
@@ -119,23 +120,33 @@ void bind_planning(py::module_& m) {
         return waypoints_array(r, clusters);
       }, "(K, m, 3, 2) joint configurations, start first (m); empty when not solved");
 
+  // Both planners take the same arguments; the GIL is released while they search.
+  using Planner = PlanResult (*)(const StepChecker&, const Grid&, const std::vector<Vec2>&, const std::vector<Vec2>&,
+                                 const PlannerSettings&, const ProgressCallback&);
+  auto wrap = [](Planner planner) {
+    return [planner](const StepChecker& checker, const Grid& grid, const Array& start, const Array& goal,
+                     const PlannerSettings& settings, const std::optional<py::function>& progress) {
+      const auto s = py_conv::to_configuration(start, "start", checker.num_clusters());
+      const auto g = py_conv::to_configuration(goal, "goal", checker.num_clusters());
+      ProgressCallback callback;
+      if (progress) {
+        callback = [&progress](const PlanStats& stats) {
+          py::gil_scoped_acquire gil;
+          const py::object keep_going = (*progress)(stats);
+          return keep_going.is_none() || keep_going.cast<bool>();
+        };
+      }
+      py::gil_scoped_release release;
+      return planner(checker, grid, s, g, settings, callback);
+    };
+  };
   m.def(
-      "plan_astar",
-      [](const StepChecker& checker, const Grid& grid, const Array& start, const Array& goal, const PlannerSettings& settings,
-         const std::optional<py::function>& progress) {
-        const auto s = py_conv::to_configuration(start, "start", checker.num_clusters());
-        const auto g = py_conv::to_configuration(goal, "goal", checker.num_clusters());
-        ProgressCallback callback;
-        if (progress) {
-          callback = [&progress](const PlanStats& stats) {
-            py::gil_scoped_acquire gil;
-            const py::object keep_going = (*progress)(stats);
-            return keep_going.is_none() || keep_going.cast<bool>();
-          };
-        }
-        py::gil_scoped_release release;
-        return plan_astar(checker, grid, s, g, settings, callback);
-      },
+      "plan_independent_groups", wrap(&plan_independent_groups), py::arg("checker"), py::arg("grid"), py::arg("start"),
+      py::arg("goal"), py::arg("settings"), py::arg("progress") = py::none(),
+      "Independence detection between clusters for cost 'sum' (exact for that additive cost): clusters are planned "
+      "alone and merged only where their plans conflict. Same arguments and result as plan_astar.");
+  m.def(
+      "plan_astar", wrap(&plan_astar),
       py::arg("checker"), py::arg("grid"), py::arg("start"), py::arg("goal"), py::arg("settings"),
       py::arg("progress") = py::none(),
       "Optimal joint grid A* (SPEC §5). start/goal: (m, 3, 2) on grid nodes. Releases the GIL; `progress(stats)` is "

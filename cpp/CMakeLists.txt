@@ -12,6 +12,7 @@ add_library(mccd_core STATIC
   src/safety/certified_minimum.cpp
   src/planning/grid.cpp
   src/planning/heuristics.cpp
+  src/planning/independence_detection.cpp
   src/planning/infeasibility.cpp
   src/planning/joint_astar.cpp
   src/planning/plan_result.cpp

@@ -40,13 +40,16 @@ def plan(
     max_memory_mb: float | None = None,
     operator_decomposition: bool = True,
     move_cache: bool = True,
+    independence_detection: bool = True,
     progress: Callable[[Any], bool | None] | None = None,
 ) -> Any:
     """Plans the scenario's leaders from start to goal; returns a ``_core.PlanResult``.
 
     Unset limits and ``moves`` come from the scenario's ``[planner]`` table. ``cost`` is "joint"
     (P44, default) or "sum" (leaders' own path lengths); the result's ``cost`` is always P44 and
-    ``objective`` the optimised one.
+    ``objective`` the optimised one. With ``cost="sum"`` the clusters are planned with
+    independence detection (exact for that additive cost) unless ``independence_detection`` is off;
+    the joint cost is always planned jointly.
     """
     if planner != "astar":
         raise _core.NotAvailableError(f"planner '{planner}' is not available (this build has: astar)")
@@ -62,8 +65,8 @@ def plan(
         operator_decomposition=operator_decomposition,
         move_cache=move_cache,
     )
-    return _core.plan_astar(scenario.step_checker(), planner_grid(scenario), scenario.start, scenario.goal,
-                            settings, progress)
+    search = _core.plan_independent_groups if cost == "sum" and independence_detection else _core.plan_astar
+    return search(scenario.step_checker(), planner_grid(scenario), scenario.start, scenario.goal, settings, progress)
 
 
 def plan_result_to_plan(scenario: Scenario, result: Any, *, planner: str = "astar", moves: int = 8,

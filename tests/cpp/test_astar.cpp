@@ -7,6 +7,7 @@
 
 #include "mccd/core/errors.hpp"
 #include "mccd/planning/heuristics.hpp"
+#include "mccd/planning/independence_detection.hpp"
 #include "mccd/planning/joint_astar.hpp"
 #include "test_support.hpp"
 
@@ -29,7 +30,7 @@ struct BruteForce {
 };
 
 BruteForce brute_force(const StepChecker& checker, const Grid& grid, const std::vector<Vec2>& start,
-                       const std::vector<Vec2>& goal, MoveSet set, long node_cap) {
+                       const std::vector<Vec2>& goal, MoveSet set, long node_cap, CostKind cost = CostKind::Joint) {
   const auto& lm = leader_moves(set);
   const int m = checker.num_clusters();
   using State = std::vector<int>;
@@ -111,9 +112,12 @@ BruteForce brute_force(const StepChecker& checker, const Grid& grid, const std::
           for (int b = a + 1; b < m && pairs; ++b)
             pairs = checker.pair_ok(a, b, &from[3 * a], &to[3 * a], &from[3 * b], &to[3 * b]);
         if (pairs) {
-          double sq = 0;
-          for (int l = 0; l < 3 * m; ++l) sq += (to[l] - from[l]).squaredNorm();
-          const double nd = d + std::sqrt(sq);
+          double sq = 0, sum = 0;
+          for (int l = 0; l < 3 * m; ++l) {
+            sq += (to[l] - from[l]).squaredNorm();
+            sum += (to[l] - from[l]).norm();
+          }
+          const double nd = d + (cost == CostKind::Joint ? std::sqrt(sq) : sum);
           auto it = dist.find(next);
           if (it == dist.end() || nd < it->second) {
             dist[next] = nd;
@@ -237,4 +241,53 @@ TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instanc
   CHECK(per_m[3] >= 10);
   CHECK(solved >= 100);
   CHECK(infeasible >= 5);
+}
+
+TEST_CASE("sum cost: A* and independence detection equal brute-force uniform-cost search") {
+  test::Rng rng(99);
+  int compared = 0, attempts = 0, multi = 0;
+  while ((compared < 60 || multi < 25) && attempts < 20000) {
+    ++attempts;
+    const int m = 1 + attempts % 3;
+    Instance in;
+    if (!random_instance(rng, m, in)) continue;
+    const StepChecker checker(in.problem);
+    const MoveSet set = attempts % 2 ? MoveSet::Eight : MoveSet::Four;
+    const BruteForce oracle = brute_force(checker, in.grid, in.start, in.goal, set, m == 1 ? 3000 : (m == 2 ? 1500 : 300),
+                                          CostKind::Sum);
+    if (!oracle.exhausted) continue;
+    ++compared;
+    multi += m > 1;
+    PlannerSettings s;
+    s.moves = set;
+    s.cost = CostKind::Sum;
+    const PlanResult joint = plan_astar(checker, in.grid, in.start, in.goal, s);
+    const PlanResult id = plan_independent_groups(checker, in.grid, in.start, in.goal, s);
+    if (std::isinf(oracle.cost)) {
+      CHECK(joint.status == PlanStatus::NoSolution);
+      CHECK(id.status == PlanStatus::NoSolution);
+      continue;
+    }
+    REQUIRE(joint.status == PlanStatus::Solved);
+    REQUIRE(id.status == PlanStatus::Solved);
+    CHECK(joint.objective == doctest::Approx(oracle.cost).epsilon(1e-12));
+    CHECK(id.objective == doctest::Approx(oracle.cost).epsilon(1e-12));
+    CHECK(id.waypoints.front() == in.start);
+    CHECK(id.waypoints.back() == in.goal);
+    for (std::size_t k = 1; k < id.waypoints.size(); ++k) CHECK(checker.is_valid_step(id.waypoints[k - 1].data(), id.waypoints[k].data()));
+  }
+  CHECK(compared >= 60);
+  CHECK(multi >= 25);
+}
+
+TEST_CASE("independence detection refuses the non-additive joint cost") {
+  SafetyProblem p;
+  p.airspace = {0, 4, 0, 4};
+  p.clusters.push_back({Triangle{Vec2(0, 0), Vec2(1, 0), Vec2(0, 1)}, 0.5, 0.03, 0.05, ""});
+  const StepChecker checker(p);
+  Grid grid;
+  grid.nx = grid.ny = 5;
+  const std::vector<Vec2> start{Vec2(0, 0), Vec2(1, 0), Vec2(0, 1)};
+  CHECK_THROWS_WITH_AS(plan_independent_groups(checker, grid, start, start, PlannerSettings{}), doctest::Contains("only for the additive"),
+                       InvalidInputError);
 }
