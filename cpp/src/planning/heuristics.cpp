@@ -225,6 +225,20 @@ double Heuristic::lattice_completion_bound(const Cell* state, int first_free, do
 void ClusterSwap::prepare(const Cell* base, int cluster) {
   cluster_ = cluster;
   const bool four = h_.settings_.moves == MoveSet::Four;
+  if (++generation_ == 0) {  // wrapped: forget every stamp
+    std::fill(stamp_.begin(), stamp_.end(), 0u);
+    generation_ = 1;
+  }
+  for (int l = 0; l < 3; ++l) {
+    const int g = 2 * (3 * cluster + l);
+    const int nx = std::abs(base[g] - h_.goal_[g]), ny = std::abs(base[g + 1] - h_.goal_[g + 1]);
+    if (four) {
+      base_counts_[l] = nx + ny;
+    } else {
+      base_counts_[2 * l] = nx;
+      base_counts_[2 * l + 1] = ny;
+    }
+  }
   others_.clear();
   for (int l = 0; l < h_.leaders_; ++l) {
     if (l / 3 == cluster) continue;
@@ -260,6 +274,9 @@ double ClusterSwap::lattice(const Cell* cells6) const {
       mine[count++] = ny;
     }
   }
+  int key = 0;
+  for (int i = count - 1; i >= 0; --i) key = 3 * key + (mine[i] - base_counts_[i] + 1);
+  if (stamp_[static_cast<std::size_t>(key)] == generation_) return memo_[static_cast<std::size_t>(key)];
   for (int i = 1; i < count; ++i)  // insertion sort, decreasing: at most 6 values
     for (int k = i; k > 0 && mine[k - 1] < mine[k]; --k) std::swap(mine[k - 1], mine[k]);
   // Merge the two decreasing lists: h* = s sum_k sqrt(k) (n_(k) - n_(k+1)).
@@ -275,6 +292,8 @@ double ClusterSwap::lattice(const Cell* cells6) const {
     ++k;
   }
   if (current > 0) h += h_.sqrt_int_[static_cast<std::size_t>(k)] * current;
+  stamp_[static_cast<std::size_t>(key)] = generation_;
+  memo_[static_cast<std::size_t>(key)] = h_.step_ * h;
   return h_.step_ * h;
 }
 

@@ -90,6 +90,13 @@ class ClusterSwap {
   const Heuristic& h_;
   int cluster_ = 0;
   std::vector<int> others_;  // the other coordinates' (or leaders') counts, decreasing
+  // Memo of lattice() within one expansion: each of the cluster's counts is its base count -1,
+  // 0 or +1, so a child's counts have one of 3^6 (3^3 with 4 moves) patterns. A stamp marks the
+  // entries of the current expansion, so nothing is cleared between expansions.
+  int base_counts_[6] = {0, 0, 0, 0, 0, 0};
+  mutable std::vector<double> memo_ = std::vector<double>(729, 0.0);
+  mutable std::vector<unsigned> stamp_ = std::vector<unsigned>(729, 0u);
+  unsigned generation_ = 0;
 };
 
 }  // namespace mccd
