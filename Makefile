@@ -10,7 +10,7 @@ JOBS ?= 2
 .PHONY: run test test-cpp test-python test-no-ompl deps venv install bench clean
 
 run: install
-	$(VENV)/bin/mccd check $(SCENARIO)
+	$(VENV)/bin/mccd run $(SCENARIO) --out out/$(notdir $(basename $(SCENARIO)))
 
 test: test-cpp test-python
 

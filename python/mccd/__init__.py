@@ -1,7 +1,8 @@
 """mccd: multi-cluster continuum deformation of UAV swarms — certified safety, planning, simulation.
 
 The numerics live in the compiled ``mccd._core`` (re-exported here); the Python layer adds the
-scenario schema, follower layouts, plan files, plan verification and the ``mccd`` command line.
+scenario schema, follower layouts, plan files, plan verification, simulation runs and their safety
+audit, and the ``mccd`` command line.
 """
 
 from mccd._core import (
@@ -56,6 +57,20 @@ from mccd.scenario import (
 from mccd.stability import StabilityVerdict, theorem3_verdict
 from mccd.verify import PlanVerification, PlanViolation, verify_plan
 from mccd.planning import plan, plan_result_to_plan, planner_grid
+from mccd.simulation import (
+    SIM_FORMAT,
+    SimFileError,
+    SimOutput,
+    controller_gains,
+    load_npz,
+    plan_hash,
+    save_npz,
+    scenario_hash,
+    sim_setup,
+    simulate,
+)
+from mccd.audit import CHECK_KINDS, AuditCheck, AuditResult, audit, audit_steps
+from mccd.pipeline import RunOutcome, run_pipeline
 
 __version__ = "0.1.0"
 
@@ -126,5 +141,23 @@ __all__ = [
     "plan_independent_groups",
     "plan_result_to_plan",
     "planner_grid",
+    # simulation, audit, the whole pipeline
+    "SIM_FORMAT",
+    "SimFileError",
+    "SimOutput",
+    "controller_gains",
+    "load_npz",
+    "plan_hash",
+    "save_npz",
+    "scenario_hash",
+    "sim_setup",
+    "simulate",
+    "CHECK_KINDS",
+    "AuditCheck",
+    "AuditResult",
+    "audit",
+    "audit_steps",
+    "RunOutcome",
+    "run_pipeline",
     "__version__",
 ]

@@ -1,7 +1,8 @@
 """The ``mccd`` command line (SPEC §9). Thin: parsing, calling the library, printing.
 
-Exit codes: 0 success, 1 the plan is not certified (``verify``), 2 bad input, 3 no plan exists
-(``plan``), 4 a planner limit was hit (``plan``).
+Exit codes: 0 success, 1 the plan is not certified or the simulation fails its audit (``verify``,
+``run``), 2 bad input, 3 no plan exists (``plan``, ``run``), 4 a planner limit was hit (``plan``,
+``run``).
 """
 
 from __future__ import annotations
@@ -13,15 +14,21 @@ import sys
 import tempfile
 from collections.abc import Callable, Sequence
 from pathlib import Path
+from typing import Any
 
+import numpy as np
 from rich.console import Console
 from rich.table import Table
 
 from mccd import _core
+from mccd.audit import AuditResult, audit
 from mccd.layout import generate_followers
 from mccd.plan_io import read_plan, write_plan
 from mccd.planning import STATUS_EXIT, plan, plan_result_to_plan
+from mccd.pipeline import PLAN_FILE, SIM_FILE, SUMMARY_FILE, run_pipeline
 from mccd.scenario import Scenario, load_scenario, parse_scenario, read_scenario_data, validate_spec
+from mccd.simulation import DEFAULT_DECIMATION, SimOutput, controller_gains, load_npz, plan_hash, save_npz
+from mccd.simulation import scenario_hash, simulate
 from mccd.toml_format import dumps_toml
 from mccd.verify import verify_plan
 
@@ -60,25 +67,173 @@ def _print_summary(scenario: Scenario, console: Console) -> None:
     )
 
 
+def _print_core_theorem3(scenario: Scenario, console: Console) -> None:
+    """Prints the C++ Theorem 3 verdict of every cluster on which it differs from the Python one."""
+    gains = controller_gains(scenario)
+    for c in scenario.clusters:
+        core = _core.theorem3(np.asarray(c.weights.eigenvalues_A, dtype=complex), gains)
+        ours = c.stability
+        scale = max(1.0, abs(ours.max_real_root))
+        if core.stable == ours.stable and abs(core.max_real_part - ours.max_real_root) <= 1e-6 * scale:
+            continue
+        console.print(
+            f"note: cluster '{c.name}': the C++ Theorem 3 check says "
+            f"{'stable' if core.stable else 'UNSTABLE'} (max Re {core.max_real_part:.6g} at mu = "
+            f"{core.worst_mu:.6g}); the table's verdict is {'stable' if ours.stable else 'UNSTABLE'} "
+            f"(max Re {ours.max_real_root:.6g})",
+            markup=False, soft_wrap=True,
+        )
+
+
 def _cmd_check(args: argparse.Namespace, console: Console) -> int:
     scenario = load_scenario(args.scenario)
     _print_summary(scenario, console)
+    _print_core_theorem3(scenario, console)
     return EXIT_OK
 
 
-def _cmd_verify(args: argparse.Namespace, console: Console) -> int:
-    scenario = load_scenario(args.scenario)
-    plan = read_plan(args.plan)
-    result = verify_plan(scenario, plan, mode=args.mode)
+def _print_verification(result: Any, mode: str, console: Console) -> None:
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
     if result.valid:
-        console.print(f"certified: {result.num_steps} step(s), cost {result.cost:.6g} (P44), mode {args.mode}")
-        return EXIT_OK
+        console.print(f"certified: {result.num_steps} step(s), cost {result.cost:.6g} (P44), mode {mode}")
+        return
     console.print(f"NOT certified: {len(result.violations)} violation(s) in {result.num_steps} step(s)", markup=False)
     for violation in result.violations:
         console.print(f"  {violation.describe()}", markup=False, soft_wrap=True)
-    return EXIT_VIOLATION
+
+
+def _audit_table(result: AuditResult, sim: SimOutput | None = None) -> Table:
+    """One row per cluster and check: worst value, limit, margin, when, verdict."""
+    title = f"simulation audit ({result.num_steps} steps, {result.duration:.6g} s"
+    title += f", dt {sim.dt:g} s)" if sim is not None else ")"
+    table = Table(title=title)
+    table.add_column("cluster", no_wrap=True)
+    table.add_column("check", no_wrap=True)
+    for column in ("worst", "limit", "margin", "at t (s)", "result", "first failure t (s)"):
+        table.add_column(column, justify="right", no_wrap=True)
+    for c in result.checks:
+        value = f">= {c.value:.4g}" if c.capped else f"{c.value:.4g}"
+        table.add_row(
+            c.cluster_name, c.short_label, value, f"{c.limit:.4g}", f"{c.margin:.4g}",
+            "-" if c.capped or not np.isfinite(c.value) else f"{c.worst_time:.4g}", "pass" if c.passed else "FAIL",
+            "" if c.passed else f"{c.first_failure_time:.4g} ({c.failed_steps} steps)",
+        )
+    return table
+
+
+def _print_audit(result: AuditResult, sim: SimOutput | None, console: Console) -> None:
+    console.print(_audit_table(result, sim))
+    deviations = ", ".join(f"'{name}' {result.check('deviation', j).value:.4g} m <= delta "
+                           f"{result.check('deviation', j).limit:.4g} m: "
+                           f"{'yes' if result.check('deviation', j).passed else 'NO'}"
+                           for j, name in enumerate(result.cluster_names))
+    console.print(f"max deviation vs delta: {deviations}", markup=False, soft_wrap=True)
+    if result.passed:
+        console.print(f"audit passed: {len(result.checks)} check(s) at every step", markup=False)
+        return
+    console.print(f"audit FAILED: {len(result.failures)} check(s)", markup=False)
+    for failure in sorted(result.failures, key=lambda c: c.first_failure_time):
+        console.print(f"  {failure.describe()}", markup=False, soft_wrap=True)
+
+
+def _load_sim_for(scenario: Scenario, plan: Any, path: str) -> SimOutput:
+    """The simulation file, checked to be of ``plan`` (bad input otherwise); warns on other mismatches."""
+    sim = load_npz(path)
+    if sim.plan_hash != plan_hash(plan):
+        raise _core.InvalidInputError(f"{path}: the simulation was made from a different plan (plan hash "
+                                      f"{sim.plan_hash[:12]}..., the plan's is {plan_hash(plan)[:12]}...)")
+    if sim.scenario != scenario.name:
+        print(f"warning: {path}: the simulation is of scenario '{sim.scenario}', not '{scenario.name}'",
+              file=sys.stderr)
+    elif sim.scenario_hash != scenario_hash(scenario):
+        print(f"warning: {path}: the scenario '{scenario.name}' changed since it was simulated", file=sys.stderr)
+    if sim.forced:
+        print(f"warning: {path}: the simulation was forced past a stability refusal", file=sys.stderr)
+    return sim
+
+
+def _cmd_verify(args: argparse.Namespace, console: Console) -> int:
+    # With a simulation, a scenario whose gains fail Theorem 3 can still be audited (mccd simulate --force).
+    scenario = load_scenario(args.scenario, allow_unstable=args.sim is not None)
+    plan = read_plan(args.plan)
+    result = verify_plan(scenario, plan, mode=args.mode)
+    sim = None
+    if args.sim is not None:
+        sim = _load_sim_for(scenario, plan, args.sim)
+        for c in scenario.clusters:
+            if not c.stability.stable:
+                print(f"warning: cluster '{c.name}': the gains fail Theorem 3", file=sys.stderr)
+    _print_verification(result, args.mode, console)
+    if sim is None:
+        return EXIT_OK if result.valid else EXIT_VIOLATION
+    audited = audit(sim, scenario)
+    _print_audit(audited, sim, console)
+    return EXIT_OK if result.valid and audited.passed else EXIT_VIOLATION
+
+
+def _sim_line(sim: SimOutput) -> str:
+    return (f"simulated {sim.num_uavs} UAVs for {sim.duration:.6g} s: {sim.num_steps} RK4 steps of {sim.dt:g} s "
+            f"in {sim.wall_time_s:.3g} s ({sim.real_time_factor:.4g}x real time, "
+            f"{sim.uav_steps_per_second:.3g} UAV-steps/s), {sim.num_samples} samples stored")
+
+
+def _with_force_hint(exc: _core.MccdError) -> _core.MccdError:
+    """The core's refusals name its setting; on the command line it is --force."""
+    text = str(exc)
+    if "set force to simulate anyway" in text:
+        return type(exc)(text.replace("set force to simulate anyway", "use --force to simulate anyway"))
+    return exc
+
+
+def _cmd_simulate(args: argparse.Namespace, console: Console) -> int:
+    scenario = load_scenario(args.scenario, allow_unstable=True)  # the simulation refuses unstable clusters
+    plan = read_plan(args.plan)
+    if plan.scenario and plan.scenario != scenario.name:
+        print(f"warning: the plan was made for scenario '{plan.scenario}', not '{scenario.name}'", file=sys.stderr)
+    try:
+        sim = simulate(scenario, plan, dt=args.dt, decimation=args.decimation, extra_time=args.extra_time,
+                       force=args.force, progress=True)
+    except _core.InvalidInputError as exc:
+        raise _with_force_hint(exc) from None
+    save_npz(args.out, sim)
+    console.print(_sim_line(sim), markup=False, soft_wrap=True)
+    for j, name in enumerate(sim.cluster_names):
+        delta = scenario.clusters[j].delta
+        worst = float(sim.max_deviation[:, j].max())
+        console.print(f"  cluster '{name}': max deviation {worst:.6g} m (delta {delta:.6g} m)", markup=False)
+    console.print(f"-> {args.out}", markup=False)
+    return EXIT_OK
+
+
+def _cmd_run(args: argparse.Namespace, console: Console) -> int:
+    try:
+        outcome = run_pipeline(args.scenario, args.out, planner=args.planner, moves=args.moves, cost=args.cost,
+                               time_limit=args.time_limit, dt=args.dt, decimation=args.decimation,
+                               force=args.force, progress=True)
+    except _core.InvalidInputError as exc:
+        raise _with_force_hint(exc) from None
+    out = Path(args.out)
+    _print_summary(outcome.scenario, console)
+    result = outcome.plan_result
+    s = result.stats
+    console.print(f"plan: {result.status}: expanded {s.expanded}, generated {s.generated}, {s.time_s:.3f} s")
+    if outcome.plan is None:
+        if result.diagnosis.message:
+            console.print(f"  {result.diagnosis.message}", markup=False, soft_wrap=True)
+        console.print(f"no plan; summary -> {out / SUMMARY_FILE}", markup=False)
+        return outcome.exit_code
+    console.print(f"plan: {outcome.plan.num_steps} step(s), cost {result.cost:.6g} (P44) -> {out / PLAN_FILE}",
+                  markup=False)
+    assert outcome.sim is not None and outcome.verification is not None and outcome.audit is not None
+    console.print(_sim_line(outcome.sim) + f" -> {out / SIM_FILE}", markup=False, soft_wrap=True)
+    _print_verification(outcome.verification, "certified", console)
+    _print_audit(outcome.audit, outcome.sim, console)
+    t = outcome.timings
+    console.print(f"timings: check {t['check']:.3f} s, plan {t['plan']:.3f} s, simulate {t['simulate']:.3f} s, "
+                  f"verify {t['verify']:.3f} s, audit {t['audit']:.3f} s, total {t['total']:.3f} s; "
+                  f"summary -> {out / SUMMARY_FILE}", markup=False, soft_wrap=True)
+    return outcome.exit_code
 
 
 def _cmd_plan(args: argparse.Namespace, console: Console) -> int:
@@ -136,6 +291,36 @@ def _write_atomically(path: Path, text: str) -> None:
         raise
 
 
+def _positive_int(text: str) -> int:
+    value = int(text)
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be >= 1, got {value}")
+    return value
+
+
+def _positive_float(text: str) -> float:
+    value = float(text)
+    if not (value > 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number > 0, got {text}")
+    return value
+
+
+def _non_negative_float(text: str) -> float:
+    value = float(text)
+    if not (value >= 0 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 0, got {text}")
+    return value
+
+
+def _add_sim_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--dt", type=_positive_float, default=None, metavar="S",
+                        help=f"RK4 step (default {_core.SimSettings().dt:g} s)")
+    parser.add_argument("--decimation", type=_positive_int, default=DEFAULT_DECIMATION, metavar="N",
+                        help="store every N-th step (the audit uses every step)")
+    parser.add_argument("--force", action="store_true",
+                        help="simulate even if Theorem 3 finds a cluster unstable or dt is too large for RK4")
+
+
 def _non_negative_int(text: str) -> int:
     value = int(text)
     if value < 0:
@@ -145,7 +330,7 @@ def _non_negative_int(text: str) -> int:
 
 def _parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
-        prog="mccd", description="Multi-cluster continuum deformation: certified safety and planning.",
+        prog="mccd", description="Multi-cluster continuum deformation: certified safety, planning and simulation.",
         formatter_class=argparse.ArgumentDefaultsHelpFormatter,
     )
     parser.add_argument("--version", action="version", version=f"mccd {_version()}")
@@ -156,13 +341,38 @@ def _parser() -> argparse.ArgumentParser:
     check.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
     check.set_defaults(handler=_cmd_check)
 
-    verify = sub.add_parser("verify", help="certify every step of a plan",
+    verify = sub.add_parser("verify", help="certify every step of a plan (and audit its simulation)",
                             formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     verify.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
     verify.add_argument("--plan", required=True, metavar="PLAN.json", help="plan file (mccd-plan/1)")
     verify.add_argument("--mode", choices=("certified", "paper"), default="certified",
                         help="safety conditions: SPEC §4 (certified) or the paper's Props 4-5")
+    verify.add_argument("--sim", default=None, metavar="SIM.npz",
+                        help="also audit this simulation of the plan (mccd simulate)")
     verify.set_defaults(handler=_cmd_verify)
+
+    simulatep = sub.add_parser("simulate", help="simulate the swarm flying a plan",
+                               formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    simulatep.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
+    simulatep.add_argument("--plan", required=True, metavar="PLAN.json", help="plan file (mccd-plan/1)")
+    simulatep.add_argument("--out", required=True, metavar="SIM.npz", help="where to write the simulation")
+    _add_sim_options(simulatep)
+    simulatep.add_argument("--extra-time", type=_non_negative_float, default=0.0, metavar="S",
+                           help="simulated seconds after the last waypoint")
+    simulatep.set_defaults(handler=_cmd_simulate)
+
+    run = sub.add_parser("run", help="check, plan, simulate and verify; write plan, simulation and summary",
+                         formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    run.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
+    run.add_argument("--out", required=True, metavar="DIR",
+                     help=f"output directory ({PLAN_FILE}, {SIM_FILE}, {SUMMARY_FILE})")
+    run.add_argument("--planner", default="astar", help="astar (OMPL planners: ompl-<name>, when built)")
+    run.add_argument("--moves", type=int, choices=(8, 4), default=None, help="grid moves (default: scenario)")
+    run.add_argument("--cost", choices=("joint", "sum"), default="joint", help="planner objective")
+    run.add_argument("--time-limit", type=float, default=None, metavar="S",
+                     help="planner seconds (default: scenario)")
+    _add_sim_options(run)
+    run.set_defaults(handler=_cmd_run)
 
     planp = sub.add_parser("plan", help="plan the leaders with the optimal grid A*",
                            formatter_class=argparse.ArgumentDefaultsHelpFormatter)

@@ -256,21 +256,28 @@ def validate_spec(data: dict[str, Any], source: str = "<dict>") -> ScenarioSpec:
         raise ScenarioError(source, schema_issues(exc.errors())) from None
 
 
-def load_scenario(path: str | Path) -> Scenario:
-    """Reads, validates and returns the scenario at ``path``. Throws ScenarioError (all problems)."""
-    return scenario_from_dict(read_scenario_data(path), str(path))
+def load_scenario(path: str | Path, *, allow_unstable: bool = False) -> Scenario:
+    """Reads, validates and returns the scenario at ``path``. Throws ScenarioError (all problems).
+
+    ``allow_unstable`` accepts gains that fail Theorem 3 (the verdict stays on each cluster's
+    ``stability``), for simulating an unstable closed loop on purpose.
+    """
+    return scenario_from_dict(read_scenario_data(path), str(path), allow_unstable=allow_unstable)
 
 
-def parse_scenario(text: str, source: str = "<string>") -> Scenario:
+def parse_scenario(text: str, source: str = "<string>", *, allow_unstable: bool = False) -> Scenario:
     """Validates TOML ``text`` (``source`` names it in messages). Throws ScenarioError."""
-    return scenario_from_dict(_parse_toml(text, source), source)
+    return scenario_from_dict(_parse_toml(text, source), source, allow_unstable=allow_unstable)
 
 
-def scenario_from_dict(data: dict[str, Any], source: str = "<dict>") -> Scenario:
-    """Validates an already-parsed scenario mapping (schema, then semantics). Throws ScenarioError."""
+def scenario_from_dict(data: dict[str, Any], source: str = "<dict>", *, allow_unstable: bool = False) -> Scenario:
+    """Validates an already-parsed scenario mapping (schema, then semantics). Throws ScenarioError.
+
+    ``allow_unstable``: see :func:`load_scenario`.
+    """
     spec = validate_spec(data, source)
     issues: list[Issue] = []
-    scenario = _build(spec, source, issues)
+    scenario = _build(spec, source, issues, allow_unstable)
     if issues or scenario is None:
         raise ScenarioError(source, issues)
     return scenario
@@ -387,9 +394,11 @@ _FOLLOWER_RE = re.compile(r"follower (\d+)")
 
 
 def _check_cluster(
-    index: int, cluster: ClusterSpec, spec: ScenarioSpec, grid: GridInfo | None, issues: list[Issue]
+    index: int, cluster: ClusterSpec, spec: ScenarioSpec, grid: GridInfo | None, issues: list[Issue],
+    allow_unstable: bool = False,
 ) -> ClusterData | None:
-    """All per-cluster semantic checks; returns the cluster when none failed."""
+    """All per-cluster semantic checks; returns the cluster when none failed (Theorem 3 is not
+    one of them with ``allow_unstable``)."""
     base = f"cluster[{index}]"
     name = cluster.name
     count = len(issues)
@@ -453,7 +462,7 @@ def _check_cluster(
     stability = None
     if weights is not None:
         stability = theorem3_verdict(np.asarray(weights.eigenvalues_A), spec.controller.gains)
-        if not stability.stable:
+        if not stability.stable and not allow_unstable:
             issues.append(Issue("controller", "theorem3",
                                 f"cluster '{name}': the gains fail Theorem 3 for eigenvalue mu = "
                                 f"{stability.worst_mu:.6g} of A (a root has real part "
@@ -486,11 +495,11 @@ def _check_configurations(scenario: Scenario, issues: list[Issue]) -> None:
                                 f"(margin {condition.margin:.6g})"))
 
 
-def _build(spec: ScenarioSpec, source: str, issues: list[Issue]) -> Scenario | None:
+def _build(spec: ScenarioSpec, source: str, issues: list[Issue], allow_unstable: bool = False) -> Scenario | None:
     grid = _check_grid(spec, issues)
     _check_names(spec, issues)
     nfzs = _check_nfzs(spec, issues)
-    clusters = [_check_cluster(j, c, spec, grid, issues) for j, c in enumerate(spec.cluster)]
+    clusters = [_check_cluster(j, c, spec, grid, issues, allow_unstable) for j, c in enumerate(spec.cluster)]
     if issues or grid is None or nfzs is None or any(c is None for c in clusters):
         return None
     a = spec.airspace

@@ -1,0 +1,271 @@
+"""The safety audit of a simulation (SPEC §7, §9 ``mccd verify --sim``).
+
+At every integration step (the per-step arrays, not the decimated samples), per cluster ``j``:
+
+- ``deviation``: the largest ``||r_i(t) - r_i,HT(t)||`` stays at or below ``delta^j``;
+- ``distance_within``: the smallest UAV-UAV centre distance in the cluster is at least ``2 eps^j``;
+- ``distance_across``: the smallest centre distance to a UAV of another cluster is at least
+  ``eps^j + max_k eps^k`` over the other clusters (``2 eps`` when all clusters share ``eps``);
+- ``nfz``: every UAV centre is at least ``eps^j`` from every no-fly zone (its body is clear);
+- ``containment``: every follower stays strictly inside its actual leading triangle (smallest
+  barycentric coordinate > 0).
+
+Each check reports its worst value over the run, the limit, the margin, when the worst value
+happened and the first time it failed. NaN values fail. Vectorised over steps and clusters.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from mccd import _core
+
+__all__ = ["CHECK_KINDS", "AuditCheck", "AuditResult", "audit", "audit_steps"]
+
+#: The audit's checks, in report order.
+CHECK_KINDS = ("deviation", "distance_within", "distance_across", "nfz", "containment")
+
+# (what is measured, the pass condition, a short label for tables)
+_LABELS = {
+    "deviation": ("max deviation", "<= delta", "deviation <= delta"),
+    "distance_within": ("min UAV-UAV distance in the cluster", ">= 2 eps", "UAV-UAV >= 2 eps"),
+    "distance_across": ("min distance to other clusters' UAVs", ">= eps + eps'", "other clusters >= 2 eps"),
+    "nfz": ("min UAV centre-NFZ distance", ">= eps", "NFZ clearance >= eps"),
+    "containment": ("min follower barycentric coordinate", "> 0", "in leading triangle"),
+}
+
+
+@dataclass(frozen=True)
+class AuditCheck:
+    """One check of one cluster over the whole run.
+
+    ``value`` is the worst value (the largest deviation, the smallest distance or barycentric
+    coordinate); ``margin`` is positive when the check passed (``limit - value`` for the deviation,
+    ``value - limit`` otherwise). ``capped``: the value is the simulation's distance cutoff, so the
+    true smallest distance is at least that.
+    """
+
+    kind: str
+    cluster: int
+    cluster_name: str
+    value: float
+    limit: float
+    passed: bool
+    margin: float
+    worst_time: float  # s
+    first_failure_time: float | None  # s; None when passed
+    failed_steps: int  # recorded steps (of S + 1) at which the check fails
+    capped: bool = False
+
+    @property
+    def label(self) -> str:
+        """What is checked, e.g. "max deviation"."""
+        return _LABELS[self.kind][0]
+
+    @property
+    def condition(self) -> str:
+        """The pass condition, e.g. "<= delta"."""
+        return _LABELS[self.kind][1]
+
+    @property
+    def short_label(self) -> str:
+        """A table label, e.g. "deviation <= delta"."""
+        return _LABELS[self.kind][2]
+
+    def describe(self) -> str:
+        """One line for people."""
+        value = f">= {self.value:.6g}" if self.capped else f"{self.value:.6g}"
+        text = (f"cluster '{self.cluster_name}': {self.label} {value} (limit {self.condition} = {self.limit:.6g}, "
+                f"margin {self.margin:.6g}, worst at t = {self.worst_time:.6g} s)")
+        if not self.passed:
+            text += f": FAILED first at t = {self.first_failure_time:.6g} s ({self.failed_steps} step(s))"
+        return text
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready (non-finite numbers as None)."""
+        return {
+            "kind": self.kind, "cluster": self.cluster_name, "passed": self.passed,
+            "value": _finite(self.value), "limit": _finite(self.limit), "margin": _finite(self.margin),
+            "capped": self.capped, "worst_time_s": _finite(self.worst_time),
+            "first_failure_time_s": _finite(self.first_failure_time), "failed_steps": self.failed_steps,
+        }
+
+
+@dataclass(frozen=True, eq=False)
+class AuditResult:
+    """All checks of a simulation, cluster by cluster in `CHECK_KINDS` order."""
+
+    checks: tuple[AuditCheck, ...]
+    cluster_names: tuple[str, ...]
+    num_steps: int  # S; the audit looked at S + 1 recorded steps
+    duration: float  # s
+
+    @property
+    def passed(self) -> bool:
+        """Every check of every cluster passed."""
+        return all(c.passed for c in self.checks)
+
+    @property
+    def failures(self) -> tuple[AuditCheck, ...]:
+        """The failed checks, in report order."""
+        return tuple(c for c in self.checks if not c.passed)
+
+    @property
+    def first_failure(self) -> AuditCheck | None:
+        """The failed check that failed earliest (None when all passed)."""
+        failures = self.failures
+        return min(failures, key=lambda c: c.first_failure_time) if failures else None
+
+    def check(self, kind: str, cluster: int | str) -> AuditCheck:
+        """The check ``kind`` of ``cluster`` (0-based index or name)."""
+        for c in self.checks:
+            if c.kind == kind and (c.cluster == cluster or c.cluster_name == cluster):
+                return c
+        raise KeyError(f"no check {kind!r} for cluster {cluster!r}")
+
+    def for_cluster(self, cluster: int | str) -> tuple[AuditCheck, ...]:
+        """The checks of one cluster (0-based index or name)."""
+        return tuple(c for c in self.checks if c.cluster == cluster or c.cluster_name == cluster)
+
+    @property
+    def max_deviation(self) -> np.ndarray:
+        """(m,) largest deviation of each cluster (m)."""
+        return np.array([self.check("deviation", j).value for j in range(len(self.cluster_names))])
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON-ready: verdict, and per cluster the deviation against delta and every check."""
+        clusters = []
+        for j, name in enumerate(self.cluster_names):
+            dev = self.check("deviation", j)
+            clusters.append({
+                "name": name,
+                "passed": all(c.passed for c in self.for_cluster(j)),
+                "max_deviation": _finite(dev.value),
+                "delta": _finite(dev.limit),
+                "deviation_ratio": _finite(dev.value / dev.limit) if dev.limit > 0 else None,
+                "checks": [c.to_dict() for c in self.for_cluster(j)],
+            })
+        return {"passed": self.passed, "num_steps": self.num_steps, "duration_s": self.duration,
+                "clusters": clusters}
+
+
+def _finite(x: float | None) -> float | None:
+    return float(x) if x is not None and math.isfinite(x) else None
+
+
+def audit_steps(
+    step_time: Any,
+    *,
+    max_deviation: Any,
+    min_distance_within: Any,
+    min_distance_across: Any,
+    min_nfz_distance: Any,
+    min_barycentric: Any,
+    delta: Any,
+    eps: Any,
+    cluster_names: tuple[str, ...] | list[str] | None = None,
+    distance_cutoff: float = math.inf,
+) -> AuditResult:
+    """Audits per-step records: ``step_time`` (S + 1,) and five (S + 1, m) arrays; ``delta``, ``eps`` (m,).
+
+    ``distance_cutoff`` is the simulation's (distances at or above it were recorded as it); it must
+    be at least every distance limit, else the audit cannot tell and raises InvalidInputError.
+    """
+    t = np.asarray(step_time, dtype=float)
+    delta = np.atleast_1d(np.asarray(delta, dtype=float))
+    eps = np.atleast_1d(np.asarray(eps, dtype=float))
+    m = delta.shape[0]
+    if t.ndim != 1 or t.shape[0] < 1:
+        raise _core.InvalidInputError(f"step_time must be a non-empty 1-D array, got shape {t.shape}")
+    if delta.shape != (m,) or eps.shape != (m,) or m < 1:
+        raise _core.InvalidInputError(f"delta and eps must have the same shape (m,), got {delta.shape} and {eps.shape}")
+    names = tuple(cluster_names) if cluster_names is not None else tuple(f"cluster {j + 1}" for j in range(m))
+    if len(names) != m:
+        raise _core.InvalidInputError(f"{len(names)} cluster names for {m} clusters")
+
+    # Across clusters: bodies of radius eps^j and eps^k; with one cluster there is no other.
+    if m > 1:
+        others = np.array([np.max(np.delete(eps, j)) for j in range(m)])
+        across_limit = eps + others
+    else:
+        across_limit = 2.0 * eps
+    within_limit = 2.0 * eps
+    needed = float(max(np.max(within_limit), np.max(across_limit)))
+    if not distance_cutoff >= needed:
+        raise _core.InvalidInputError(
+            f"the simulation's distance_cutoff = {distance_cutoff:g} m is below the audit's distance limit "
+            f"{needed:g} m: simulate again with a larger distance_cutoff"
+        )
+
+    # (kind, values (S + 1, m), limits (m,), sense): "max" value <= limit, "min" value >= limit,
+    # "min_strict" value > limit.
+    table = (
+        ("deviation", max_deviation, delta, "max"),
+        ("distance_within", min_distance_within, within_limit, "min"),
+        ("distance_across", min_distance_across, across_limit, "min"),
+        ("nfz", min_nfz_distance, eps, "min"),
+        ("containment", min_barycentric, np.zeros(m), "min_strict"),
+    )
+    columns = np.arange(m)
+    per_kind = []
+    for kind, raw, limit, sense in table:
+        values = np.asarray(raw, dtype=float)
+        if values.shape != (t.shape[0], m):
+            raise _core.InvalidInputError(f"{kind}: expected shape ({t.shape[0]}, {m}), got {values.shape}")
+        nan = np.isnan(values)
+        if sense == "max":
+            fail = ~(values <= limit)
+            worst_row = np.where(nan, np.inf, values).argmax(axis=0)
+        else:
+            fail = ~(values > limit) if sense == "min_strict" else ~(values >= limit)
+            worst_row = np.where(nan, -np.inf, values).argmin(axis=0)
+        worst = values[worst_row, columns]
+        margin = limit - worst if sense == "max" else worst - limit
+        failed = fail.any(axis=0)
+        first_row = fail.argmax(axis=0)
+        count = fail.sum(axis=0)
+        capped = (worst >= distance_cutoff) if kind.startswith("distance") else np.zeros(m, dtype=bool)
+        per_kind.append((kind, worst, limit, failed, margin, t[worst_row], t[first_row], count, capped))
+
+    checks = []
+    for j in range(m):
+        for kind, worst, limit, failed, margin, worst_t, first_t, count, capped in per_kind:
+            checks.append(AuditCheck(
+                kind=kind, cluster=j, cluster_name=names[j], value=float(worst[j]), limit=float(limit[j]),
+                passed=not bool(failed[j]), margin=float(margin[j]), worst_time=float(worst_t[j]),
+                first_failure_time=float(first_t[j]) if failed[j] else None, failed_steps=int(count[j]),
+                capped=bool(capped[j]),
+            ))
+    return AuditResult(checks=tuple(checks), cluster_names=names, num_steps=int(t.shape[0]) - 1,
+                       duration=float(t[-1]))
+
+
+def audit(sim: Any, scenario: Any) -> AuditResult:
+    """Audits a `mccd.simulation.SimOutput` against the scenario's ``delta^j`` and ``eps^j``.
+
+    Raises InvalidInputError when the simulation's clusters do not match the scenario's.
+    """
+    expected_sizes = [c.num_uavs for c in scenario.clusters]
+    expected_names = [c.name for c in scenario.clusters]
+    sizes = [int(n) for n in np.diff(sim.cluster_offsets)]
+    if sizes != expected_sizes or list(sim.cluster_names) != expected_names:
+        raise _core.InvalidInputError(
+            f"the simulation has clusters {list(sim.cluster_names)} with {sizes} UAVs, but scenario "
+            f"'{scenario.name}' has {expected_names} with {expected_sizes}"
+        )
+    return audit_steps(
+        sim.step_time,
+        max_deviation=sim.max_deviation,
+        min_distance_within=sim.min_distance_within,
+        min_distance_across=sim.min_distance_across,
+        min_nfz_distance=sim.min_nfz_distance,
+        min_barycentric=sim.min_barycentric,
+        delta=[c.delta for c in scenario.clusters],
+        eps=[c.eps for c in scenario.clusters],
+        cluster_names=tuple(expected_names),
+        distance_cutoff=float(sim.distance_cutoff),
+    )

@@ -1,0 +1,198 @@
+"""The whole pipeline behind ``mccd run`` (SPEC §9): check -> plan -> simulate -> verify.
+
+`run_pipeline` validates the scenario, plans it, simulates the plan, certifies the plan and audits
+the simulation, and writes ``plan.json``, ``sim.npz`` and ``summary.json`` into the output
+directory (``summary.json`` also when no plan was found). It returns a `RunOutcome` whose
+``exit_code`` follows SPEC §9: 0 all good, 1 a certification or audit failure, 3 no plan exists,
+4 a planner limit was hit (bad input raises, the CLI maps it to 2).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from mccd._core import InvalidInputError
+from mccd.audit import AuditResult, audit
+from mccd.plan_io import Plan, write_plan
+from mccd.planning import STATUS_EXIT, plan, plan_result_to_plan
+from mccd.scenario import Scenario, load_scenario
+from mccd.simulation import DEFAULT_DECIMATION, Progress, SimOutput, save_npz, scenario_hash, simulate
+from mccd.verify import PlanVerification, verify_plan
+
+__all__ = ["PLAN_FILE", "RUN_FORMAT", "SIM_FILE", "SUMMARY_FILE", "RunOutcome", "run_pipeline"]
+
+RUN_FORMAT = "mccd-run/1"
+PLAN_FILE = "plan.json"
+SIM_FILE = "sim.npz"
+SUMMARY_FILE = "summary.json"
+
+EXIT_OK = 0
+EXIT_FAILURE = 1
+
+
+@dataclass(eq=False)
+class RunOutcome:
+    """What ``run_pipeline`` did; stages that did not run are None."""
+
+    exit_code: int
+    status: str  # "ok", "not_certified", "audit_failed", "not_certified_and_audit_failed" or a planner status
+    scenario: Scenario
+    out_dir: Path
+    plan_result: Any = None  # _core.PlanResult
+    plan: Plan | None = None
+    sim: SimOutput | None = None
+    verification: PlanVerification | None = None
+    audit: AuditResult | None = None
+    timings: dict[str, float] = field(default_factory=dict)  # s per stage
+    summary: dict[str, Any] = field(default_factory=dict)  # what summary.json holds
+
+
+def run_pipeline(
+    scenario: Scenario | str | Path,
+    out_dir: str | Path,
+    *,
+    planner: str = "astar",
+    moves: int | None = None,
+    cost: str = "joint",
+    time_limit: float | None = None,
+    dt: float | None = None,
+    decimation: int = DEFAULT_DECIMATION,
+    force: bool = False,
+    progress: Progress = True,
+) -> RunOutcome:
+    """Runs check -> plan -> simulate -> verify + audit, writing the three files into ``out_dir``.
+
+    ``scenario`` is a loaded Scenario or a path. Raises InvalidInputError (or another MccdError) for
+    bad input, and, unless ``force``, before planning when Theorem 3 finds a cluster unstable.
+    """
+    timings: dict[str, float] = {}
+    clock = time.perf_counter()
+    start = clock
+    if not isinstance(scenario, Scenario):
+        scenario = load_scenario(scenario, allow_unstable=True)
+    if not force:  # refuse before planning what would not be simulated
+        for c in scenario.clusters:
+            if not c.stability.stable:
+                raise InvalidInputError(
+                    f"{scenario.source}: cluster '{c.name}': the closed loop is unstable by Theorem 3 (a root has "
+                    f"real part {c.stability.max_real_root:.6g} >= 0 at mu = {c.stability.worst_mu:.6g}); change "
+                    f"the gains or the in-neighbours, or set force to simulate anyway"
+                )
+    out = Path(out_dir)
+    out.mkdir(parents=True, exist_ok=True)
+    clock = _lap(timings, "check", clock)
+
+    moves = scenario.spec.planner.moves if moves is None else moves
+    result = plan(scenario, planner=planner, moves=moves, cost=cost, time_limit=time_limit)
+    clock = _lap(timings, "plan", clock)
+    outcome = RunOutcome(exit_code=EXIT_OK, status="ok", scenario=scenario, out_dir=out, plan_result=result,
+                         timings=timings)
+    if not result.solved:
+        outcome.exit_code = STATUS_EXIT.get(result.status, 2)
+        outcome.status = result.status
+        timings["total"] = time.perf_counter() - start
+        _write_summary(outcome, planner, moves, cost)
+        return outcome
+
+    outcome.plan = plan_result_to_plan(scenario, result, planner=planner, moves=moves, cost_kind=cost)
+    write_plan(out / PLAN_FILE, outcome.plan)
+    clock = _lap(timings, "write_plan", clock)
+
+    outcome.sim = simulate(scenario, outcome.plan, dt=dt, decimation=decimation, force=force, progress=progress)
+    clock = _lap(timings, "simulate", clock)
+    save_npz(out / SIM_FILE, outcome.sim)
+    clock = _lap(timings, "write_sim", clock)
+
+    outcome.verification = verify_plan(scenario, outcome.plan)
+    clock = _lap(timings, "verify", clock)
+    outcome.audit = audit(outcome.sim, scenario)
+    _lap(timings, "audit", clock)
+
+    certified, audited = outcome.verification.valid, outcome.audit.passed
+    if not certified or not audited:
+        outcome.exit_code = EXIT_FAILURE
+        outcome.status = ("not_certified_and_audit_failed" if not certified and not audited
+                          else "not_certified" if not certified else "audit_failed")
+    timings["total"] = time.perf_counter() - start
+    _write_summary(outcome, planner, moves, cost)
+    return outcome
+
+
+def _lap(timings: dict[str, float], name: str, since: float) -> float:
+    now = time.perf_counter()
+    timings[name] = now - since
+    return now
+
+
+def _clean(value: Any) -> Any:
+    """JSON-ready copy: non-finite floats become None, numpy scalars Python numbers."""
+    if isinstance(value, dict):
+        return {str(k): _clean(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_clean(v) for v in value]
+    if isinstance(value, (np.floating, float)):
+        return float(value) if math.isfinite(value) else None
+    if isinstance(value, np.integer):
+        return int(value)
+    if isinstance(value, np.bool_):
+        return bool(value)
+    return value
+
+
+def _write_summary(outcome: RunOutcome, planner: str, moves: int, cost: str) -> None:
+    scenario, result = outcome.scenario, outcome.plan_result
+    summary: dict[str, Any] = {
+        "format": RUN_FORMAT,
+        "scenario": {"name": scenario.name, "source": scenario.source, "hash": scenario_hash(scenario)},
+        "status": outcome.status,
+        "exit_code": outcome.exit_code,
+        "plan": {
+            "status": result.status,
+            "planner": planner,
+            "moves": moves,
+            "cost_kind": cost,
+            "cost": float(result.cost) if result.solved else None,
+            "objective": float(result.objective) if result.solved else None,
+            "steps": len(result.waypoints) - 1 if result.solved else None,
+            "stats": result.stats.as_dict(),
+            "file": PLAN_FILE if outcome.plan is not None else None,
+            "diagnosis": result.diagnosis.message if not result.solved else None,
+        },
+    }
+    if outcome.verification is not None:
+        v = outcome.verification
+        summary["verification"] = {"certified": v.valid, "num_steps": v.num_steps, "cost": v.cost,
+                                   "violations": [x.describe() for x in v.violations], "warnings": list(v.warnings)}
+    if outcome.sim is not None:
+        summary["simulation"] = _simulation_summary(outcome.sim)
+    if outcome.audit is not None:
+        summary["audit"] = outcome.audit.to_dict()
+    summary["timings_s"] = dict(outcome.timings)
+    outcome.summary = _clean(summary)
+    text = json.dumps(outcome.summary, indent=2, allow_nan=False)
+    (outcome.out_dir / SUMMARY_FILE).write_text(text + "\n", encoding="utf-8")
+
+
+def _simulation_summary(sim: SimOutput) -> dict[str, Any]:
+    """Run facts and, per cluster, the extremes that the audit does not judge."""
+    extremes = {
+        "min_lambda1": sim.lambda1.min(axis=0), "max_lambda2": sim.lambda2.max(axis=0),
+        "min_thrust": sim.min_thrust.min(axis=0), "max_thrust": sim.max_thrust.max(axis=0),
+        "max_tilt_deg": np.degrees(sim.max_tilt.max(axis=0)),
+    }
+    clusters = [{"name": name, **{key: float(v[j]) for key, v in extremes.items()}}
+                for j, name in enumerate(sim.cluster_names)]
+    return {
+        "file": SIM_FILE, "dt": sim.dt, "decimation": sim.decimation, "num_uavs": sim.num_uavs,
+        "num_steps": sim.num_steps, "num_samples": sim.num_samples, "duration_s": sim.duration,
+        "wall_time_s": sim.wall_time_s, "real_time_factor": sim.real_time_factor,
+        "uav_steps_per_second": sim.uav_steps_per_second, "plan_hash": sim.plan_hash, "forced": sim.forced,
+        "step_durations_s": sim.step_durations.tolist(), "clusters": clusters,
+    }
