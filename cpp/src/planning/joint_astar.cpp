@@ -125,7 +125,7 @@ class JointSearch {
   PlanResult run(const std::vector<Cell>& start) {
     PlanResult result;
     const double h0 = heuristic_(start.data());
-    add_full(start.data(), 0.0, -1);
+    if (add_full(start.data(), 0.0, -1) < 0) return finish(result, PlanStatus::MemoryLimit, -1);
     if (!std::isfinite(h0)) return finish(result, PlanStatus::NoSolution, -1);
     push({h0, 0.0, 0, 0, 0, -kInf});
     int goal_index = -1;
@@ -138,6 +138,10 @@ class JointSearch {
           status = limit;
           break;
         }
+      }
+      if (memory_hit_) {
+        status = PlanStatus::MemoryLimit;
+        break;
       }
       const Entry e = open_.top();
       open_.pop();
@@ -191,7 +195,24 @@ class JointSearch {
     ++stats_.generated;
   }
 
+  // Vectors grow by doubling: refuse to grow one past the memory limit (the search then stops
+  // with MemoryLimit) instead of noticing only after the allocation.
+  template <class V>
+  bool can_grow(const V& v, std::size_t adding = 1) {
+    if (v.size() + adding <= v.capacity()) return true;
+    const double extra = static_cast<double>(std::max(v.capacity(), adding) * sizeof(typename V::value_type));
+    const double projected = memory_mb() + extra / (1024.0 * 1024.0);
+    if (projected <= s_.max_memory_mb) return true;
+    memory_hit_ = true;
+    return false;
+  }
+
   int add_full(const Cell* cells, double g, int parent) {
+    if (!can_grow(pool_, static_cast<std::size_t>(width_)) || !can_grow(g_) || !can_grow(parent_) || !can_grow(closed_)) return -1;
+    if (table_.would_grow() && memory_mb() + static_cast<double>(2 * table_.memory_bytes()) / (1024.0 * 1024.0) > s_.max_memory_mb) {
+      memory_hit_ = true;
+      return -1;
+    }
     const int idx = static_cast<int>(g_.size());
     pool_.insert(pool_.end(), cells, cells + width_);
     g_.push_back(g);
@@ -312,6 +333,7 @@ class JointSearch {
       if (last) {
         add_child(parent, g + step_cost(next_partial), h, child);
       } else if (s_.operator_decomposition) {
+        if (!can_grow(inters_) || !can_grow(inter_pool_, static_cast<std::size_t>(width_))) return next;
         const int idx = static_cast<int>(inters_.size());
         inters_.push_back({parent, next_partial, f});
         inter_pool_.insert(inter_pool_.end(), child, child + width_);
@@ -339,6 +361,7 @@ class JointSearch {
       return;
     }
     const int idx = add_full(cells, g, parent);
+    if (idx < 0) return;
     push({g + h, g, 0, idx, 0, -kInf});
   }
 
@@ -403,6 +426,7 @@ class JointSearch {
   detail::StateTable table_;
   std::vector<Intermediate> inters_;
   std::vector<Cell> inter_pool_;
+  bool memory_hit_ = false;           // a structure would have grown past max_memory_mb
   double window_ = 0;                 // partial expansion generates children with f <= F + window_
   bool fast_joint_ = false;           // joint cost with lattice parts: use ClusterSwap
   bool has_fields_ = false;           // obstacle-aware leader distances available
@@ -464,9 +488,11 @@ PlanResult plan_astar(const StepChecker& checker, const Grid& grid, const std::v
     // per-cluster search gets a quarter of the budget; hitting it leaves the question open.
     PlannerSettings alone = settings;
     alone.diagnose = false;
-    alone.time_limit_s = settings.time_limit_s / 4;
     alone.max_expansions = settings.max_expansions < 0 ? -1 : settings.max_expansions / 4;
+    const double diagnosis_end = settings.time_limit_s / 4;  // all clusters together, from t0
     for (int j = 0; j < checker.num_clusters(); ++j) {
+      alone.time_limit_s = diagnosis_end - seconds_since(t0);
+      if (alone.time_limit_s <= 0) break;
       const StepChecker single = single_cluster_checker(checker, j);
       const std::vector<Vec2> s3(start.begin() + 3 * j, start.begin() + 3 * j + 3);
       const std::vector<Vec2> g3(goal.begin() + 3 * j, goal.begin() + 3 * j + 3);

@@ -30,6 +30,8 @@ class StateTable {
   }
 
   std::size_t memory_bytes() const { return slots_.size() * sizeof(int); }
+  /// True when the next insert doubles the slot array.
+  bool would_grow() const { return 2 * (count_ + 1) > slots_.size(); }
 
  private:
   std::size_t bytes() const { return static_cast<std::size_t>(width_) * sizeof(Cell); }

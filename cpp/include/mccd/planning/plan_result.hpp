@@ -37,7 +37,7 @@ struct PlannerSettings {
   double max_memory_mb = std::numeric_limits<double>::infinity();  ///< planner's own data structures
   bool operator_decomposition = true;  ///< assign one cluster's move per intermediate node
   bool move_cache = true;              ///< cache each cluster's own move validity
-  bool diagnose = true;                ///< run the infeasibility diagnosis before the search
+  bool diagnose = true;                ///< run the infeasibility diagnosis (at most a quarter of time_limit_s) first
   /// Partial expansion generates (and certifies) only children with f <= F + window, F the f at
   /// which the node is taken from the open list; the node returns for the rest. In units of
   /// min(dx, dy); a large value generates every child at once (plain A*).
