@@ -11,18 +11,14 @@ from __future__ import annotations
 
 import argparse
 import csv
-import io
 import json
 import os
 import platform
-import shutil
 import statistics
-import subprocess
 import sys
-from pathlib import Path
 
-ROOT = Path(__file__).resolve().parents[1]
-BUILD = ROOT / "build" / "bench"
+from cpp_bench import ROOT, build, run_once
+
 TARGETS = {  # checks/s that the issue asks for
     "deformation": 10_000_000,
     "nfz_boxes_overlap": 3_000_000,
@@ -30,32 +26,11 @@ TARGETS = {  # checks/s that the issue asks for
 }
 
 
-def cmake() -> str:
-    venv_cmake = Path(sys.executable).with_name("cmake")
-    return str(venv_cmake) if venv_cmake.exists() else shutil.which("cmake") or "cmake"
-
-
-def build() -> Path:
-    generator = ["-G", "Ninja"] if shutil.which("ninja") or Path(sys.executable).with_name("ninja").exists() else []
-    subprocess.run([cmake(), "-S", str(ROOT), "-B", str(BUILD), *generator, "-DCMAKE_BUILD_TYPE=Release",
-                    "-DMCCD_BUILD_BENCHMARKS=ON", "-DMCCD_BUILD_TESTS=OFF"], check=True, stdout=subprocess.DEVNULL)
-    subprocess.run([cmake(), "--build", str(BUILD), "--target", "bench_step_check", "-j", "2"], check=True,
-                   stdout=subprocess.DEVNULL)
-    return BUILD / "bench_step_check"
-
-
-def run_once(exe: Path) -> dict[str, dict[str, float]]:
-    pin = ["taskset", "-c", "0"] if shutil.which("taskset") else []
-    out = subprocess.run([*pin, str(exe)], check=True, capture_output=True, text=True).stdout
-    rows = csv.DictReader(io.StringIO(out))
-    return {r["case"]: {k: float(v) for k, v in r.items() if k != "case"} for r in rows}
-
-
 def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--runs", type=int, default=5)
     args = parser.parse_args()
-    exe = build()
+    exe = build("bench_step_check")
     runs = [run_once(exe) for _ in range(args.runs)]
     cases = list(runs[0])
     summary = []
