@@ -11,6 +11,7 @@ void bind_geometry(py::module_& m);
 void bind_deformation(py::module_& m);
 void bind_safety(py::module_& m);
 void bind_planning(py::module_& m);
+void bind_ompl(py::module_& m);
 void bind_trajectory(py::module_& m);
 void bind_dynamics(py::module_& m);
 void bind_sim(py::module_& m);
@@ -22,6 +23,7 @@ PYBIND11_MODULE(_core, m) {
   bind_deformation(m);
   bind_safety(m);
   bind_planning(m);
+  bind_ompl(m);
   bind_trajectory(m);
   bind_dynamics(m);
   bind_sim(m);

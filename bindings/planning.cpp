@@ -7,6 +7,7 @@
 #include <optional>
 
 #include "conversions.hpp"
+#include "planner_bindings.hpp"
 #include "mccd/planning/independence_detection.hpp"
 #include "mccd/planning/joint_astar.hpp"
 
@@ -14,21 +15,6 @@ namespace py = pybind11;
 using namespace mccd;
 using py_conv::Array;
 
-namespace {
-
-py::array_t<double> waypoints_array(const PlanResult& r, int clusters) {
-  py::array_t<double> out({static_cast<py::ssize_t>(r.waypoints.size()), static_cast<py::ssize_t>(clusters), py::ssize_t{3},
-                           py::ssize_t{2}});
-  double* p = out.mutable_data();
-  for (const auto& cfg : r.waypoints)
-    for (const Vec2& v : cfg) {
-      *p++ = v.x();
-      *p++ = v.y();
-    }
-  return out;
-}
-
-}  // namespace
 
 void bind_planning(py::module_& m) {
   py::class_<Grid>(m, "Grid", "Grid nodes (x0 + i dx, y0 + k dy), 0 <= i < nx, 0 <= k < ny.")
@@ -87,8 +73,10 @@ void bind_planning(py::module_& m) {
       .def_readonly("reexpanded", &PlanStats::reexpanded)
       .def_readonly("step_checks", &PlanStats::step_checks)
       .def_readonly("cache_hits", &PlanStats::cache_hits)
+      .def_readonly("configuration_checks", &PlanStats::configuration_checks)
       .def_readonly("peak_memory_mb", &PlanStats::peak_memory_mb)
       .def_readonly("time_s", &PlanStats::time_s)
+      .def_readonly("first_solution_s", &PlanStats::first_solution_s, "seconds from the call's start; NaN when none")
       .def("as_dict", [](const PlanStats& s) {
         py::dict d;
         d["expanded"] = s.expanded;
@@ -98,8 +86,10 @@ void bind_planning(py::module_& m) {
         d["reexpanded"] = s.reexpanded;
         d["step_checks"] = s.step_checks;
         d["cache_hits"] = s.cache_hits;
+        d["configuration_checks"] = s.configuration_checks;
         d["peak_memory_mb"] = s.peak_memory_mb;
         d["time_s"] = s.time_s;
+        d["first_solution_s"] = s.first_solution_s;
         return d;
       });
 
@@ -118,7 +108,11 @@ void bind_planning(py::module_& m) {
       .def_property_readonly("waypoints", [](const PlanResult& r) {
         const int clusters = r.waypoints.empty() ? 0 : static_cast<int>(r.waypoints.front().size() / 3);
         return waypoints_array(r, clusters);
-      }, "(K, m, 3, 2) joint configurations, start first (m); empty when not solved");
+      }, "(K, m, 3, 2) joint configurations, start first (m); empty when not solved")
+      .def_property_readonly("cost_trace", &cost_trace_array,
+                             "(n, 2) rows (seconds since the call started, best P44 cost then) at every improvement")
+      .def_readonly("unsimplified_cost", &PlanResult::unsimplified_cost, "P44 cost before path simplification; NaN if none ran")
+      .def_readonly("notes", &PlanResult::notes, "warnings the planner library reported during the run");
 
   // Both planners take the same arguments; the GIL is released while they search.
   using Planner = PlanResult (*)(const StepChecker&, const Grid&, const std::vector<Vec2>&, const std::vector<Vec2>&,
@@ -128,14 +122,7 @@ void bind_planning(py::module_& m) {
                      const PlannerSettings& settings, const std::optional<py::function>& progress) {
       const auto s = py_conv::to_configuration(start, "start", checker.num_clusters());
       const auto g = py_conv::to_configuration(goal, "goal", checker.num_clusters());
-      ProgressCallback callback;
-      if (progress) {
-        callback = [&progress](const PlanStats& stats) {
-          py::gil_scoped_acquire gil;
-          const py::object keep_going = (*progress)(stats);
-          return keep_going.is_none() || keep_going.cast<bool>();
-        };
-      }
+      const ProgressCallback callback = planner_progress(progress);
       py::gil_scoped_release release;
       return planner(checker, grid, s, g, settings, callback);
     };

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "conversions.hpp"
+#include "progress.hpp"
 #include "mccd/sim/lattice_layout.hpp"
 #include "mccd/sim/nfz_clearance.hpp"
 #include "mccd/sim/simulate.hpp"
@@ -186,11 +187,7 @@ void bind_sim(py::module_& m) {
         if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
           throw InvalidInputError("progress must be callable or None");
         // Called about every 1 % with the GIL re-acquired; also lets Ctrl-C interrupt the run.
-        const SimProgress report = [&progress](double fraction) {
-          py::gil_scoped_acquire gil;
-          if (PyErr_CheckSignals() != 0) throw py::error_already_set();
-          if (!progress.is_none()) progress(fraction);
-        };
+        const SimProgress report = [&progress](double fraction) { py_progress::call(progress, fraction); };
         py::gil_scoped_release release;
         return simulate(setup, settings, report);
       },

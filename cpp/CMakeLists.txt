@@ -16,6 +16,7 @@ add_library(mccd_core STATIC
   src/planning/infeasibility.cpp
   src/planning/joint_astar.cpp
   src/planning/plan_result.cpp
+  src/planning/ompl_settings.cpp
   src/core/build_info.cpp
   src/trajectory/quintic.cpp
   src/trajectory/desired_trajectory.cpp
@@ -37,7 +38,16 @@ target_include_directories(mccd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mccd_core PUBLIC Eigen3::Eigen PRIVATE mccd_warnings)
 if(MCCD_HAVE_OMPL)
   # OMPL stays private: no OMPL type appears in a public header.
+  target_sources(mccd_core PRIVATE
+    src/planning/ompl/certified_validity.cpp
+    src/planning/ompl/log_capture.cpp
+    src/planning/ompl/planner_factory.cpp
+    src/planning/ompl/run_monitor.cpp
+    src/planning/ompl/ompl_planner.cpp
+  )
   target_compile_definitions(mccd_core PRIVATE MCCD_HAVE_OMPL=1)
   target_include_directories(mccd_core SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
   target_link_libraries(mccd_core PRIVATE ${OMPL_LIBRARIES})
+else()
+  target_sources(mccd_core PRIVATE src/planning/ompl_unavailable.cpp)
 endif()

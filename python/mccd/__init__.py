@@ -56,7 +56,7 @@ from mccd.scenario import (
 )
 from mccd.stability import StabilityVerdict, theorem3_verdict
 from mccd.verify import PlanVerification, PlanViolation, verify_plan
-from mccd.planning import plan, plan_result_to_plan, planner_grid
+from mccd.planning import available_planners, plan, plan_result_to_plan, planner_grid
 from mccd.simulation import (
     SIM_FORMAT,
     SimFileError,
@@ -141,6 +141,7 @@ __all__ = [
     "plan_independent_groups",
     "plan_result_to_plan",
     "planner_grid",
+    "available_planners",
     # simulation, audit, the whole pipeline
     "SIM_FORMAT",
     "SimFileError",

@@ -8,6 +8,7 @@ Exit codes: 0 success, 1 the plan is not certified or the simulation fails its a
 from __future__ import annotations
 
 import argparse
+import math
 import os
 import stat
 import sys
@@ -24,7 +25,7 @@ from mccd import _core
 from mccd.audit import AuditResult, audit
 from mccd.layout import generate_followers
 from mccd.plan_io import read_plan, write_plan
-from mccd.planning import STATUS_EXIT, plan, plan_result_to_plan
+from mccd.planning import OMPL_PREFIX, STATUS_EXIT, plan, plan_result_to_plan
 from mccd.pipeline import PLAN_FILE, SIM_FILE, SUMMARY_FILE, run_pipeline
 from mccd.scenario import Scenario, load_scenario, parse_scenario, read_scenario_data, validate_spec
 from mccd.simulation import DEFAULT_DECIMATION, SimOutput, controller_gains, load_npz, plan_hash, save_npz
@@ -239,16 +240,28 @@ def _cmd_run(args: argparse.Namespace, console: Console) -> int:
 def _cmd_plan(args: argparse.Namespace, console: Console) -> int:
     scenario = load_scenario(args.scenario)
     moves = scenario.spec.planner.moves if args.moves is None else args.moves
+    is_ompl = args.planner.startswith(OMPL_PREFIX)
     result = plan(scenario, planner=args.planner, moves=moves, cost=args.cost, time_limit=args.time_limit,
-                  max_expansions=args.max_expansions, max_memory_mb=args.max_memory_mb)
+                  max_expansions=args.max_expansions, max_memory_mb=args.max_memory_mb, seed=args.seed,
+                  simplify=args.simplify, optimality_tolerance=args.optimality_tolerance)
     s = result.stats
-    console.print(f"{result.status}: expanded {s.expanded}, generated {s.generated}, "
-                  f"{s.step_checks} step certificates, {s.time_s:.3f} s, peak {s.peak_memory_mb:.1f} MB")
+    if is_ompl:
+        first = "no plan" if math.isnan(s.first_solution_s) else f"first plan at {s.first_solution_s:.3f} s"
+        console.print(f"{result.status} ({args.planner}, seed {args.seed}): {first}, {len(result.cost_trace)} "
+                      f"improvement(s), {s.generated} graph vertices, {s.step_checks} segment and "
+                      f"{s.configuration_checks} configuration certificates, {s.time_s:.3f} s, "
+                      f"memory +{s.peak_memory_mb:.1f} MB")
+        for note in result.notes:
+            console.print(f"  {note}", markup=False, soft_wrap=True)
+    else:
+        console.print(f"{result.status}: expanded {s.expanded}, generated {s.generated}, "
+                      f"{s.step_checks} step certificates, {s.time_s:.3f} s, peak {s.peak_memory_mb:.1f} MB")
     if not result.solved:
         if result.diagnosis.message:
             console.print(f"  {result.diagnosis.message}", markup=False, soft_wrap=True)
         return STATUS_EXIT.get(result.status, EXIT_BAD_INPUT)
-    write_plan(args.out, plan_result_to_plan(scenario, result, planner=args.planner, moves=moves, cost_kind=args.cost))
+    write_plan(args.out, plan_result_to_plan(scenario, result, planner=args.planner, moves=moves, cost_kind=args.cost,
+                                             seed=args.seed if is_ompl else None))
     console.print(f"plan: {len(result.waypoints) - 1} step(s), cost {result.cost:.6g} (P44), "
                   f"objective {result.objective:.6g} ({args.cost}) -> {args.out}")
     return EXIT_OK
@@ -374,17 +387,25 @@ def _parser() -> argparse.ArgumentParser:
     _add_sim_options(run)
     run.set_defaults(handler=_cmd_run)
 
-    planp = sub.add_parser("plan", help="plan the leaders with the optimal grid A*",
+    planp = sub.add_parser("plan", help="plan the leaders (optimal grid A*, or an OMPL planner)",
                            formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     planp.add_argument("scenario", metavar="SCENARIO", help="scenario TOML file")
     planp.add_argument("--out", required=True, metavar="PLAN.json", help="where to write the plan")
-    planp.add_argument("--planner", default="astar", help="astar (OMPL planners: ompl-<name>, when built)")
+    planp.add_argument("--planner", default="astar",
+                       help=f"astar, or an OMPL planner ompl-<name>: {', '.join('ompl-' + n for n in _core.OMPL_PLANNERS)}"
+                            f"{'' if _core.HAVE_OMPL else ' (this build has no OMPL)'}")
     planp.add_argument("--moves", type=int, choices=(8, 4), default=None, help="grid moves (default: scenario)")
     planp.add_argument("--cost", choices=("joint", "sum"), default="joint",
                        help="joint: P44 step length in the joint leader space; sum: leaders' own path lengths")
     planp.add_argument("--time-limit", type=float, default=None, metavar="S", help="seconds (default: scenario)")
     planp.add_argument("--max-expansions", type=_non_negative_int, default=None, metavar="N")
     planp.add_argument("--max-memory-mb", type=float, default=None, metavar="M")
+    ompl = planp.add_argument_group("OMPL planners")
+    ompl.add_argument("--seed", type=_positive_int, default=1, help="ompl::RNG seed")
+    ompl.add_argument("--simplify", action=argparse.BooleanOptionalAction, default=None,
+                      help="OMPL path simplification after planning (default: only for ompl-rrtconnect)")
+    ompl.add_argument("--optimality-tolerance", type=float, default=1e-3, metavar="TOL",
+                      help="stop once the cost is within TOL of the straight-line lower bound (0: whole budget)")
     planp.set_defaults(handler=_cmd_plan)
 
     generate = sub.add_parser("generate-followers", help="write a seeded follower layout into a scenario",
@@ -394,6 +415,7 @@ def _parser() -> argparse.ArgumentParser:
     generate.add_argument("--seed", type=_non_negative_int, default=None, help="seed (default: the scenario's)")
     generate.add_argument("--cluster", default=None, metavar="NAME", help="only this cluster (default: all)")
     generate.set_defaults(handler=_cmd_generate_followers)
+
     return parser
 
 

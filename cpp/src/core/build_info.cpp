@@ -1,6 +1,6 @@
 #include "mccd/core/build_info.hpp"
 // Proves at build time that OMPL is found and links (issue 2 only needs that much); the OMPL
-// planner itself lives in src/planning/ompl/ in a later issue.
+// planner itself lives in src/planning/ompl/.
 #include <string>
 
 #ifdef MCCD_HAVE_OMPL

@@ -140,6 +140,7 @@ PlanResult plan_independent_groups(const StepChecker& checker, const Grid& grid,
       result.cost = joint_path_cost(result.waypoints);
       result.objective = sum_path_cost(result.waypoints);
       result.stats.time_s = elapsed();
+      record_final_solution(result);
       return result;
     }
     Group merged;

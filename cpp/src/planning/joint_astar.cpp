@@ -515,6 +515,7 @@ PlanResult plan_astar(const StepChecker& checker, const Grid& grid, const std::v
     result.diagnosis = {"exhausted", -1,
                         "no plan exists: every configuration reachable by certified steps was searched"};
   }
+  record_final_solution(result);
   return result;
 }
 

@@ -47,6 +47,12 @@ void PlannerSettings::validate() const {
   require(!std::isnan(max_memory_mb) && max_memory_mb > 0, "planner: max_memory_mb must be > 0, got " + fmt(max_memory_mb));
 }
 
+void record_final_solution(PlanResult& result) {
+  if (result.status != PlanStatus::Solved) return;
+  result.stats.first_solution_s = result.stats.time_s;
+  result.cost_trace = {CostSample{result.stats.time_s, result.cost}};
+}
+
 double joint_path_cost(const std::vector<std::vector<Vec2>>& waypoints) {
   double cost = 0;
   for (std::size_t k = 1; k < waypoints.size(); ++k) {

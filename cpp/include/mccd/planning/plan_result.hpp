@@ -59,8 +59,16 @@ struct PlanStats {
   long long reopened = 0;               ///< closed full nodes reached again with a smaller cost
   long long step_checks = 0;            ///< certified checks computed (per-cluster steps and cluster pairs)
   long long cache_hits = 0;             ///< per-cluster move verdicts answered by the cache
-  double peak_memory_mb = 0;            ///< peak of the planner's own data structures
+  long long configuration_checks = 0;   ///< single-configuration validity checks (OMPL state validity)
+  double peak_memory_mb = 0;            ///< peak of the planner's own data structures (OMPL: growth of the process's RSS)
   double time_s = 0;                    ///< wall time of the whole call
+  double first_solution_s = std::numeric_limits<double>::quiet_NaN();  ///< from the call's start; NaN when none
+};
+
+/// The best cost known at one moment of a run (anytime curves).
+struct CostSample {
+  double time_s = 0;  ///< seconds since the call started
+  double cost = 0;    ///< P44 cost of the best plan known then
 };
 
 /// Why a problem has no plan, when the diagnosis can tell before (or instead of) searching.
@@ -78,7 +86,14 @@ struct PlanResult {
   double objective = 0;                      ///< the cost that was optimised (joint or sum)
   PlanStats stats;
   Diagnosis diagnosis;                       ///< set when status == NoSolution
+  std::vector<CostSample> cost_trace;        ///< every improvement of the best cost, time-ordered (A*: one sample)
+  double unsimplified_cost = std::numeric_limits<double>::quiet_NaN();  ///< before path simplification; NaN if none ran
+  std::vector<std::string> notes;            ///< warnings the planner library reported during the run
 };
+
+/// For planners that return one final plan (the A*): sets stats.first_solution_s and a one-sample
+/// cost_trace at stats.time_s when `result` is solved.
+void record_final_solution(PlanResult& result);
 
 /// Called about every 0.25 s with the running statistics; return false to stop (TimeLimit status).
 using ProgressCallback = std::function<bool(const PlanStats&)>;

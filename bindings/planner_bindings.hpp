@@ -1,0 +1,48 @@
+#pragma once
+// Pieces shared by the planner bindings (grid A* in planning.cpp, OMPL in ompl.cpp).
+#include <pybind11/numpy.h>
+#include <pybind11/pybind11.h>
+
+#include <optional>
+
+#include "mccd/planning/plan_result.hpp"
+#include "progress.hpp"
+
+namespace mccd {
+
+namespace py = pybind11;
+
+/// (K, m, 3, 2) array of a result's waypoints.
+inline py::array_t<double> waypoints_array(const PlanResult& r, int clusters) {
+  py::array_t<double> out({static_cast<py::ssize_t>(r.waypoints.size()), static_cast<py::ssize_t>(clusters), py::ssize_t{3},
+                           py::ssize_t{2}});
+  double* p = out.mutable_data();
+  for (const auto& cfg : r.waypoints)
+    for (const Vec2& v : cfg) {
+      *p++ = v.x();
+      *p++ = v.y();
+    }
+  return out;
+}
+
+/// (n, 2) array of (time_s, cost) samples.
+inline py::array_t<double> cost_trace_array(const PlanResult& r) {
+  py::array_t<double> out({static_cast<py::ssize_t>(r.cost_trace.size()), py::ssize_t{2}});
+  double* p = out.mutable_data();
+  for (const CostSample& c : r.cost_trace) {
+    *p++ = c.time_s;
+    *p++ = c.cost;
+  }
+  return out;
+}
+
+/// A planner ProgressCallback from an optional Python callable (see progress.hpp). It refers to
+/// `progress` (which must outlive the run) instead of holding a reference count: the planners
+/// copy the callback with the GIL released.
+inline ProgressCallback planner_progress(const std::optional<py::function>& progress) {
+  if (!progress) return {};
+  const py::function* callback = &*progress;
+  return [callback](const PlanStats& stats) { return py_progress::keep_going(py_progress::call(*callback, stats)); };
+}
+
+}  // namespace mccd

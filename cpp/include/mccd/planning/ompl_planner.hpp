@@ -1,0 +1,63 @@
+#pragma once
+/// The alternative planner (SPEC §5): OMPL's sampling-based planners in the continuous joint
+/// leader space R^{6m}, bounded by the airspace, with the A*'s own certified checks.
+///
+/// * state validity = every condition of SPEC §4 at one configuration
+///   (StepChecker::is_valid_configuration);
+/// * motion validity = SPEC §4 certified for every beta of the straight joint segment
+///   (StepChecker::is_valid_step), never OMPL's discretised motion check;
+/// * objective = path length in R^{6m}, which is the P44 cost of the A*;
+/// * exact start and goal: the plan starts and ends at them bit for bit.
+///
+/// This header is OMPL-free. Without OMPL the build still has it: plan_ompl() then throws
+/// NotAvailableError (have_ompl() in build_info.hpp tells which build this is).
+#include <cstdint>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "mccd/core/types.hpp"
+#include "mccd/planning/plan_result.hpp"
+#include "mccd/safety/step_checker.hpp"
+
+namespace mccd {
+
+/// The planners offered, by the name used after "ompl-" on the command line.
+/// "rrtstar", "informed-rrtstar", "prmstar", "bitstar", "aitstar", "rrtconnect".
+const std::vector<std::string>& ompl_planner_names();
+
+/// Settings of one OMPL run.
+struct OmplSettings {
+  std::string planner = "rrtstar";  ///< one of ompl_planner_names()
+  double time_limit_s = 10;         ///< wall-clock budget of the whole call (> 0, finite)
+  std::uint32_t seed = 1;           ///< seed of ompl::RNG (> 0); runs are repeatable in a fresh process
+  /// Run OMPL's PathSimplifier on the remaining budget after the planner returns (always
+  /// re-certified by the motion validator). The default for "rrtconnect"; see default_ompl_settings().
+  bool simplify = false;
+  /// Stop early once the plan's cost is within this fraction of ||goal - start|| (the length of
+  /// the straight joint segment, a lower bound on every plan): such a plan is provably that close
+  /// to the optimum. 0 disables it (the planner then uses its whole budget).
+  double optimality_tolerance = 1e-3;
+  /// Stop (status MemoryLimit unless a plan was found) when the process's resident memory has
+  /// grown by more than this during the call (MB).
+  double max_memory_mb = std::numeric_limits<double>::infinity();
+  /// Longest tree edge of the RRT family (m in R^{6m}); 0 keeps OMPL's default (a fifth of the
+  /// space's extent). The other planners have no such parameter and ignore it.
+  double range = 0;
+  /// Throws InvalidInputError naming the field.
+  void validate() const;
+};
+
+/// Defaults for `planner`: simplification on for "rrtconnect" (it stops at its first solution).
+OmplSettings default_ompl_settings(const std::string& planner);
+
+/// Plans from `start` to `goal` (3m leader positions each, anywhere in the airspace). Throws
+/// InvalidInputError for malformed input, NotAvailableError without OMPL. Sampling planners
+/// cannot prove infeasibility: an invalid start or goal is NoSolution (with a diagnosis), a
+/// budget that ends without a plan is TimeLimit (or MemoryLimit), an anytime planner's budget
+/// that ends with a plan is Solved. `progress` is called about every 0.25 s; returning false
+/// stops the run.
+PlanResult plan_ompl(const StepChecker& checker, const std::vector<Vec2>& start, const std::vector<Vec2>& goal,
+                     const OmplSettings& settings, const ProgressCallback& progress = {});
+
+}  // namespace mccd

@@ -1,0 +1,23 @@
+#pragma once
+// One OMPL planner by mccd's name for it, configured as the benchmark documents.
+#include <ompl/base/Planner.h>
+
+#include <string>
+
+namespace mccd::ompl_detail {
+
+/// Whether and where a planner's "best cost" progress property is read (for planners that do not
+/// call OMPL's intermediate-solution callback). It must be read from the thread that writes it:
+/// the one that runs solve() (single-threaded planners), or PRM*'s solution-checking thread.
+enum class CostProbeThread { Solver, Helper, None };
+
+struct PlannerChoice {
+  ompl::base::PlannerPtr planner;
+  CostProbeThread probe = CostProbeThread::Solver;
+  bool anytime = true;  ///< keeps improving until the budget ends (RRT-Connect stops at its first plan)
+};
+
+/// `name` is one of ompl_planner_names(); `range` > 0 sets the RRT family's edge length.
+PlannerChoice make_planner(const std::string& name, const ompl::base::SpaceInformationPtr& si, double range);
+
+}  // namespace mccd::ompl_detail

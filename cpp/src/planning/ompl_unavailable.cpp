@@ -1,0 +1,15 @@
+// plan_ompl() of a build without OMPL (CMake picks this file when OMPL is off or not found).
+#include "mccd/core/errors.hpp"
+#include "mccd/planning/ompl_planner.hpp"
+
+namespace mccd {
+
+PlanResult plan_ompl(const StepChecker&, const std::vector<Vec2>&, const std::vector<Vec2>&, const OmplSettings& settings,
+                     const ProgressCallback&) {
+  settings.validate();
+  throw NotAvailableError("the OMPL planner '" + settings.planner +
+                          "' is not available: this build of mccd has no OMPL (install libompl-dev and rebuild with "
+                          "-DMCCD_WITH_OMPL=ON); the grid A* ('astar') is");
+}
+
+}  // namespace mccd

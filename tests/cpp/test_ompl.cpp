@@ -1,0 +1,194 @@
+#include <doctest/doctest.h>
+
+#include <chrono>
+#include <cmath>
+
+#include "mccd/core/build_info.hpp"
+#include "mccd/core/errors.hpp"
+#include "mccd/planning/ompl_planner.hpp"
+
+using namespace mccd;
+
+namespace {
+
+// Two clusters in a 40 m square; each translates by 10 m along x. Far apart, so the straight
+// joint segment from start to goal is valid (checked in the test).
+struct OpenProblem {
+  SafetyProblem problem;
+  std::vector<Vec2> start, goal;
+  OpenProblem() {
+    problem.airspace = {0, 40, 0, 40};
+    const Triangle a{Vec2(5, 5), Vec2(9, 5), Vec2(5, 9)};
+    const Triangle b{Vec2(5, 28), Vec2(9, 28), Vec2(5, 32)};
+    problem.clusters.push_back({a, 0.5, 0.2, 0.3, "low"});
+    problem.clusters.push_back({b, 0.5, 0.2, 0.3, "high"});
+    for (const Triangle& t : {a, b})
+      for (const Vec2& p : t) {
+        start.push_back(p);
+        goal.push_back(p + Vec2(10, 0));
+      }
+  }
+};
+
+// One cluster whose goal is walled in by four NFZs: start and goal valid, no plan exists.
+struct WalledGoal {
+  SafetyProblem problem;
+  std::vector<Vec2> start, goal;
+  WalledGoal() {
+    problem.airspace = {0, 40, 0, 40};
+    const Triangle t{Vec2(2, 2), Vec2(5, 2), Vec2(2, 5)};
+    problem.clusters.push_back({t, 0.5, 0.2, 0.3, "walled"});
+    auto box = [](double x0, double y0, double x1, double y1) {
+      return make_convex_polygon({Vec2(x0, y0), Vec2(x1, y0), Vec2(x1, y1), Vec2(x0, y1)}, "wall");
+    };
+    problem.nfzs = {box(20, 20, 36, 21), box(20, 35, 36, 36), box(20, 21, 21, 35), box(35, 21, 36, 35)};
+    start = {t[0], t[1], t[2]};
+    goal = {Vec2(25, 25), Vec2(28, 25), Vec2(25, 28)};
+  }
+};
+
+double straight_length(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
+  double sq = 0;
+  for (std::size_t i = 0; i < a.size(); ++i) sq += (a[i] - b[i]).squaredNorm();
+  return std::sqrt(sq);
+}
+
+void check_plan(const StepChecker& checker, const PlanResult& r, const std::vector<Vec2>& start, const std::vector<Vec2>& goal) {
+  REQUIRE(r.waypoints.size() >= 2);
+  CHECK(r.waypoints.front() == start);
+  CHECK(r.waypoints.back() == goal);
+  for (std::size_t k = 1; k < r.waypoints.size(); ++k) CHECK(checker.is_valid_step(r.waypoints[k - 1].data(), r.waypoints[k].data()));
+  CHECK(r.cost == doctest::Approx(joint_path_cost(r.waypoints)).epsilon(1e-12));
+  REQUIRE(!r.cost_trace.empty());
+  CHECK(r.cost_trace.back().cost == r.cost);
+  for (std::size_t i = 1; i < r.cost_trace.size(); ++i) {
+    CHECK(r.cost_trace[i].time_s >= r.cost_trace[i - 1].time_s);
+    CHECK(r.cost_trace[i].cost < r.cost_trace[i - 1].cost);
+  }
+  CHECK(r.stats.first_solution_s == r.cost_trace.front().time_s);
+  CHECK(r.stats.step_checks > 0);
+}
+
+}  // namespace
+
+TEST_CASE("OMPL settings are validated and named in the error") {
+  OmplSettings s = default_ompl_settings("rrtconnect");
+  CHECK(s.simplify);
+  CHECK_FALSE(default_ompl_settings("bitstar").simplify);
+  s.planner = "rrt-sharp";
+  CHECK_THROWS_WITH_AS(s.validate(), doctest::Contains("unknown planner 'rrt-sharp'"), InvalidInputError);
+  s = default_ompl_settings("rrtstar");
+  s.time_limit_s = 0;
+  CHECK_THROWS_WITH_AS(s.validate(), doctest::Contains("time_limit_s"), InvalidInputError);
+  s.time_limit_s = INFINITY;
+  CHECK_THROWS_WITH_AS(s.validate(), doctest::Contains("time_limit_s"), InvalidInputError);
+  s = default_ompl_settings("rrtstar");
+  s.seed = 0;
+  CHECK_THROWS_WITH_AS(s.validate(), doctest::Contains("seed"), InvalidInputError);
+}
+
+TEST_CASE("without OMPL, plan_ompl says so") {
+  if (have_ompl()) return;  // the no-OMPL build (make test-no-ompl) runs this
+  const OpenProblem p;
+  const StepChecker checker(p.problem);
+  CHECK_THROWS_WITH_AS(plan_ompl(checker, p.start, p.goal, default_ompl_settings("rrtstar")), doctest::Contains("no OMPL"),
+                       NotAvailableError);
+}
+
+TEST_CASE("every OMPL planner finds the straight joint segment within 1 percent") {
+  if (!have_ompl()) return;
+  const OpenProblem p;
+  const StepChecker checker(p.problem);
+  REQUIRE(checker.is_valid_step(p.start.data(), p.goal.data()));
+  const double optimum = straight_length(p.start, p.goal);
+  for (const std::string& name : ompl_planner_names()) {
+    CAPTURE(name);
+    OmplSettings s = default_ompl_settings(name);
+    s.time_limit_s = 5;
+    s.optimality_tolerance = 0.005;  // stop once provably within 0.5 %
+    const PlanResult r = plan_ompl(checker, p.start, p.goal, s);
+    REQUIRE(r.status == PlanStatus::Solved);
+    check_plan(checker, r, p.start, p.goal);
+    CHECK(r.cost <= 1.01 * optimum);
+    CHECK(r.cost >= optimum * (1 - 1e-12));
+  }
+}
+
+TEST_CASE("an OMPL run is repeatable from its seed") {
+  if (!have_ompl()) return;
+  const WalledGoal walled;  // use the walled scene with a reachable goal outside the walls
+  std::vector<Vec2> goal = {Vec2(30, 5), Vec2(33, 5), Vec2(30, 8)};
+  const StepChecker checker(walled.problem);
+  OmplSettings s = default_ompl_settings("rrtconnect");
+  s.simplify = false;  // RRT-Connect stops at its first plan: no timing in the result
+  s.seed = 7;
+  const PlanResult a = plan_ompl(checker, walled.start, goal, s);
+  const PlanResult b = plan_ompl(checker, walled.start, goal, s);
+  REQUIRE(a.status == PlanStatus::Solved);
+  check_plan(checker, a, walled.start, goal);
+  CHECK(a.waypoints == b.waypoints);
+  s.seed = 8;
+  const PlanResult c = plan_ompl(checker, walled.start, goal, s);
+  REQUIRE(c.status == PlanStatus::Solved);
+  CHECK(c.waypoints != a.waypoints);
+}
+
+TEST_CASE("an unreachable goal ends at the budget with a status, for every planner") {
+  if (!have_ompl()) return;
+  const WalledGoal p;
+  const StepChecker checker(p.problem);
+  REQUIRE(checker.is_valid_configuration(p.goal.data()));
+  for (const std::string& name : ompl_planner_names()) {
+    CAPTURE(name);
+    OmplSettings s = default_ompl_settings(name);
+    s.time_limit_s = 0.5;
+    const auto t0 = std::chrono::steady_clock::now();
+    const PlanResult r = plan_ompl(checker, p.start, p.goal, s);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    CHECK(r.status == PlanStatus::TimeLimit);
+    CHECK(r.waypoints.empty());
+    CHECK(r.cost_trace.empty());
+    CHECK(std::isnan(r.stats.first_solution_s));
+    CHECK(wall < 1.5);
+  }
+}
+
+TEST_CASE("OMPL: invalid start or goal is diagnosed, malformed input throws") {
+  if (!have_ompl()) return;
+  const WalledGoal p;
+  const StepChecker checker(p.problem);
+  std::vector<Vec2> in_wall = {Vec2(22, 20.5), Vec2(25, 20.5), Vec2(22, 23.5)};
+  const PlanResult r = plan_ompl(checker, p.start, in_wall, default_ompl_settings("bitstar"));
+  CHECK(r.status == PlanStatus::NoSolution);
+  CHECK(r.diagnosis.reason == "goal_invalid");
+  const std::vector<Vec2> short_start(p.start.begin(), p.start.begin() + 2);
+  CHECK_THROWS_WITH_AS(plan_ompl(checker, short_start, p.goal, default_ompl_settings("rrtstar")), doctest::Contains("3 leader"),
+                       InvalidInputError);
+  std::vector<Vec2> nan_goal = p.goal;
+  nan_goal[1].x() = NAN;
+  CHECK_THROWS_WITH_AS(plan_ompl(checker, p.start, nan_goal, default_ompl_settings("rrtstar")), doctest::Contains("non-finite"),
+                       InvalidInputError);
+}
+
+TEST_CASE("OMPL: the progress callback can stop a run, and the memory limit is reported") {
+  if (!have_ompl()) return;
+  const WalledGoal p;
+  const StepChecker checker(p.problem);
+  OmplSettings s = default_ompl_settings("prmstar");
+  s.time_limit_s = 20;
+  int calls = 0;
+  const auto t0 = std::chrono::steady_clock::now();
+  const PlanResult stopped = plan_ompl(checker, p.start, p.goal, s, [&calls](const PlanStats& st) {
+    ++calls;
+    return st.time_s < 0.5;
+  });
+  CHECK(std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count() < 2.0);
+  CHECK(stopped.status == PlanStatus::TimeLimit);
+  CHECK(calls >= 1);
+
+  s.max_memory_mb = 2;  // the roadmap of an unsolvable problem grows until the limit
+  const PlanResult limited = plan_ompl(checker, p.start, p.goal, s);
+  CHECK(limited.status == PlanStatus::MemoryLimit);
+  CHECK(limited.stats.peak_memory_mb > 2);
+  CHECK(limited.stats.time_s < 20);
+}
