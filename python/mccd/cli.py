@@ -23,6 +23,8 @@ from rich.table import Table
 
 from mccd import _core
 from mccd.audit import AuditResult, audit
+from mccd.bench.cli import add_options as add_bench_options
+from mccd.bench.cli import run_from_args as run_bench
 from mccd.layout import generate_followers
 from mccd.plan_io import read_plan, write_plan
 from mccd.planning import OMPL_PREFIX, STATUS_EXIT, plan, plan_result_to_plan
@@ -292,6 +294,10 @@ def _cmd_generate_followers(args: argparse.Namespace, console: Console) -> int:
     return EXIT_OK
 
 
+def _cmd_bench(args: argparse.Namespace, console: Console) -> int:
+    return run_bench(args, args.scenarios)  # prints the markdown tables; 0 even when planners fail to solve
+
+
 def _write_atomically(path: Path, text: str) -> None:
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
@@ -415,6 +421,12 @@ def _parser() -> argparse.ArgumentParser:
     generate.add_argument("--seed", type=_non_negative_int, default=None, help="seed (default: the scenario's)")
     generate.add_argument("--cluster", default=None, metavar="NAME", help="only this cluster (default: all)")
     generate.set_defaults(handler=_cmd_generate_followers)
+
+    bench = sub.add_parser("bench", help="benchmark grid A* against the OMPL planners (mccd.bench)",
+                           formatter_class=argparse.ArgumentDefaultsHelpFormatter)
+    bench.add_argument("scenarios", nargs="+", metavar="SCENARIO", help="scenario TOML files")
+    add_bench_options(bench, out_default="bench_results")
+    bench.set_defaults(handler=_cmd_bench)
 
     return parser
 

@@ -54,7 +54,7 @@ def _scenario(cache: dict, name: str) -> mccd.Scenario:
 def _plan_file_bytes(tmp_path, scenario, result, moves: int, name: str) -> bytes:
     plan = mccd.plan_result_to_plan(scenario, result, moves=moves)
     stats = dict(plan.stats)
-    stats["time_s"] = 0.0  # the only run-dependent value in a plan file
+    stats["time_s"] = stats["first_solution_s"] = 0.0  # the only run-dependent values in a plan file
     path = tmp_path / name
     mccd.write_plan(path, mccd.Plan(waypoints=plan.waypoints, scenario=plan.scenario, planner=plan.planner,
                                     moves=plan.moves, status=plan.status, cost=plan.cost, stats=stats,
@@ -146,7 +146,8 @@ def test_two_runs_give_byte_identical_plan_files(scenarios, tmp_path, name, move
     b = mccd.plan(scenario, moves=moves, time_limit=30.0)
     assert a.solved and b.solved
     sa, sb = a.stats.as_dict(), b.stats.as_dict()
-    sa.pop("time_s"), sb.pop("time_s")
+    for timing in ("time_s", "first_solution_s"):
+        sa.pop(timing), sb.pop(timing)
     assert sa == sb  # the same search, node for node
     assert _plan_file_bytes(tmp_path, scenario, a, moves, "a.json") == _plan_file_bytes(tmp_path, scenario, b, moves,
                                                                                        "b.json")

@@ -1,0 +1,141 @@
+"""One benchmark run inside a fresh worker process: ``python -m mccd.bench.worker SPEC.json RECORD.json CORE``.
+
+The parent starts the worker with thread pools of size 1 (``pool.WORKER_ENV``); the worker pins itself
+to one core before it loads the scenario (threads started later, such as PRM*'s solution checker,
+inherit the affinity and share that core), loads the scenario, then times the planner call alone.
+The solved plan is re-certified with ``mccd.verify_plan`` after the timed part.
+
+Memory: on Linux the peak-RSS mark is reset (``/proc/self/clear_refs``) once the scenario is loaded,
+so ``memory_mb`` = peak RSS during the call minus the RSS after loading. Elsewhere the lifetime peak
+(``getrusage``) stands in for the peak.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import resource
+import sys
+import time
+import traceback
+from pathlib import Path
+from typing import Any
+
+import mccd
+from mccd.bench.planners import ASTAR_MAX_MEMORY_MB, astar_moves
+from mccd.bench.runs import RunRecord, RunSpec
+
+__all__ = ["execute_run"]
+
+
+def pin_to_core(core: int | None) -> int | None:
+    """Pins this process to ``core``; returns it, or None where the OS does not allow it."""
+    if core is None or not hasattr(os, "sched_setaffinity"):
+        return None
+    try:
+        os.sched_setaffinity(0, {core})
+    except OSError:  # pragma: no cover - depends on the machine
+        return None
+    return core
+
+
+def _proc_status_mb(key: str) -> float | None:
+    """A VmRSS / VmHWM line of /proc/self/status in MB (None off Linux)."""
+    try:
+        for line in Path("/proc/self/status").read_text().splitlines():
+            if line.startswith(key + ":"):
+                return int(line.split()[1]) / 1024.0
+    except OSError:
+        pass
+    return None
+
+
+def _lifetime_peak_rss_mb() -> float:
+    rss = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss  # KiB on Linux, bytes on macOS
+    return rss / (1024.0 * 1024.0) if sys.platform == "darwin" else rss / 1024.0
+
+
+def _reset_peak_rss() -> None:
+    try:
+        Path("/proc/self/clear_refs").write_text("5")  # "5": reset the peak RSS mark (Linux >= 4.0)
+    except OSError:
+        pass
+
+
+def _rss_now_mb() -> float:
+    now = _proc_status_mb("VmRSS")
+    return _lifetime_peak_rss_mb() if now is None else now
+
+
+def _peak_rss_mb() -> float:
+    peak = _proc_status_mb("VmHWM")
+    return _lifetime_peak_rss_mb() if peak is None else peak
+
+
+def _call_planner(scenario: Any, spec: RunSpec) -> Any:
+    moves = astar_moves(spec.planner)
+    if moves is not None:
+        return mccd.plan(scenario, moves=moves, time_limit=spec.budget_s, max_memory_mb=ASTAR_MAX_MEMORY_MB)
+    return mccd.plan(scenario, planner=spec.planner, time_limit=spec.budget_s, seed=spec.seed)
+
+
+def _certify(scenario: Any, spec: RunSpec, result: Any) -> tuple[bool, str]:
+    """verify_plan's verdict on the solved plan and its first violation (empty when certified)."""
+    plan = mccd.plan_result_to_plan(scenario, result, planner=spec.planner, moves=astar_moves(spec.planner) or 8)
+    verdict = mccd.verify_plan(scenario, plan)
+    first = verdict.first_violation
+    return bool(verdict.valid), "" if first is None else first.describe()
+
+
+def _finite_or_nan(value: Any) -> float:
+    value = float(value)
+    return value if math.isfinite(value) else math.nan
+
+
+def _fill_from_result(record: RunRecord, result: Any) -> None:
+    stats = result.stats
+    record.status = str(result.status)
+    record.solved = bool(result.solved)
+    record.cost = float(result.cost) if record.solved else math.nan
+    record.unsimplified_cost = _finite_or_nan(result.unsimplified_cost)
+    record.first_solution_s = _finite_or_nan(stats.first_solution_s)
+    record.time_s = float(stats.time_s)
+    record.cost_trace = [[float(t), float(c)] for t, c in result.cost_trace]
+    record.steps = len(result.waypoints) - 1 if record.solved else None
+    record.stats = {k: v for k, v in stats.as_dict().items() if isinstance(v, (bool, int, float, str))}
+    record.planner_peak_mb = float(stats.peak_memory_mb)
+
+
+def execute_run(spec: RunSpec, core: int | None) -> RunRecord:
+    """Runs ``spec`` in this process (meant to be a fresh one) pinned to ``core``; never raises."""
+    record = RunRecord(spec=spec, core=pin_to_core(core))
+    try:
+        scenario = mccd.load_scenario(spec.scenario_path)
+        record.clusters = scenario.num_clusters
+        record.rss_base_mb = _rss_now_mb()
+        _reset_peak_rss()
+        start = time.perf_counter()
+        result = _call_planner(scenario, spec)
+        record.wall_s = time.perf_counter() - start
+        record.memory_mb = max(0.0, _peak_rss_mb() - record.rss_base_mb)
+        _fill_from_result(record, result)
+        if record.solved:
+            record.certified, record.certification = _certify(scenario, spec, result)
+    except Exception as exc:  # a failed run is a row of the table, not the end of the benchmark
+        record.status, record.solved = "error", False
+        record.error = f"{type(exc).__name__}: {exc}"
+        print(traceback.format_exc(), file=sys.stderr)
+    return record
+
+
+def main(argv: list[str]) -> int:
+    spec_path, record_path, core = argv
+    spec = RunSpec.from_dict(json.loads(Path(spec_path).read_text(encoding="utf-8")))
+    record = execute_run(spec, None if core == "none" else int(core))
+    Path(record_path).write_text(json.dumps(record.to_dict()), encoding="utf-8")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main(sys.argv[1:]))

@@ -1,0 +1,326 @@
+"""mccd.bench: budgets read from cost traces, aggregation, the OMPL benchmark log, and a tiny benchmark."""
+
+from __future__ import annotations
+
+import csv
+import json
+import math
+from datetime import datetime
+
+import numpy as np
+import pytest
+from scenario_helpers import SCENARIOS
+
+import mccd
+from mccd.bench import run_benchmark
+from mccd.bench.arena_log import (PROGRESS_PROPERTIES, RUN_PROPERTIES, STATUS_ENUM, ArenaExperiment, progress_times,
+                                  write_arena_log)
+from mccd.bench.budgets import best_cost_at, read_at_budget
+from mccd.bench.planners import resolve_planners
+from mccd.bench.runs import RunRecord, RunSpec, budget_rows, build_runs
+from mccd.bench.summary import reference_costs, summarize
+from mccd.cli import main
+
+PAPER2 = SCENARIOS / "paper_case2.toml"
+
+# --------------------------------------------------------------------------------------------
+# budgets
+
+
+def _read(trace, first, budget, *, run_budget=10.0, solved=True, cost=None):
+    final = cost if cost is not None else (trace[-1][1] if trace else math.nan)
+    return read_at_budget(run_budget_s=run_budget, solved=solved, cost=final, first_solution_s=first,
+                          cost_trace=trace, budget_s=budget)
+
+
+def test_budget_without_a_solution_is_unsolved():
+    value = _read([], math.nan, 1.0, solved=False)
+    assert not value.solved and math.isnan(value.cost) and math.isnan(value.first_solution_s) and value.derived
+    assert np.all(np.isinf(best_cost_at(np.zeros((0, 2)), [0.5, 1.0])))
+
+
+def test_solution_exactly_at_the_budget_counts():
+    trace = [[1.0, 50.0], [3.0, 40.0]]
+    assert _read(trace, 1.0, 1.0).solved and _read(trace, 1.0, 1.0).cost == 50.0
+    assert not _read(trace, 1.0, 0.999).solved
+
+
+def test_improvement_after_the_budget_is_not_seen():
+    trace = [[0.5, 60.0], [2.0, 40.0], [5.0, 30.0]]
+    assert [_read(trace, 0.5, b).cost for b in (0.7, 2.0, 4.99)] == [60.0, 40.0, 40.0]
+    assert best_cost_at(trace, [0.1, 0.5, 1.0, 5.0, 100.0]).tolist() == [math.inf, 60.0, 60.0, 30.0, 30.0]
+
+
+def test_a_run_at_its_own_budget_gives_its_final_result():
+    # The final cost stands even if the last improvement was logged a hair after the budget.
+    value = _read([[0.5, 60.0], [10.001, 40.0]], 0.5, 10.0, cost=40.0)
+    assert value.solved and value.cost == 40.0 and not value.derived
+    unsolved = _read([], math.nan, 10.0, solved=False, cost=math.nan)
+    assert not unsolved.solved and not unsolved.derived
+
+
+def test_best_so_far_never_increases():
+    assert best_cost_at([[1.0, 50.0], [2.0, 55.0]], [3.0]).tolist() == [50.0]
+
+
+# --------------------------------------------------------------------------------------------
+# the grid of runs and the aggregation
+
+
+def test_grid_runs_anytime_planners_once_per_seed_at_the_largest_budget():
+    specs = build_runs({"s": "s.toml"}, ["astar-8", "ompl-rrtstar", "ompl-rrtconnect"], [10.0, 1.0], 3)
+    by = {p: [s for s in specs if s.planner == p] for p in ("astar-8", "ompl-rrtstar", "ompl-rrtconnect")}
+    assert [(s.budget_s, s.seed, s.read_budgets) for s in by["astar-8"]] == [(1.0, None, (1.0,)), (10.0, None, (10.0,))]
+    assert [(s.budget_s, s.seed, s.read_budgets) for s in by["ompl-rrtstar"]] == \
+        [(10.0, seed, (1.0, 10.0)) for seed in (1, 2, 3)]
+    assert len(by["ompl-rrtconnect"]) == 6 and {s.seed for s in by["ompl-rrtconnect"]} == {1, 2, 3}
+    assert [s.run_id for s in specs] == list(range(len(specs)))
+
+
+def _record(run_id, planner, budget, seed, read, *, cost=None, first=math.nan, trace=(), status=None,
+            certified=True, **extra):
+    spec = RunSpec(run_id, "s", "s.toml", planner, budget, seed, tuple(read))
+    solved = cost is not None
+    return RunRecord(spec=spec, status=status or ("solved" if solved else "time_limit"), solved=solved,
+                     cost=cost if solved else math.nan, first_solution_s=first, time_s=budget,
+                     cost_trace=[list(row) for row in trace], certified=certified if solved else None, clusters=2,
+                     stats={"step_checks": 100 * (run_id + 1), "expanded": 1, "generated": 2},
+                     memory_mb=1.0 + run_id, planner_peak_mb=0.5, **extra)
+
+
+def _synthetic_records():
+    return [
+        _record(0, "astar-8", 1.0, None, [1.0], cost=100.0, first=0.2, trace=[(0.2, 100.0)]),
+        _record(1, "astar-8", 10.0, None, [10.0], cost=100.0, first=0.3, trace=[(0.3, 100.0)]),
+        _record(2, "ompl-rrtstar", 10.0, 1, [1.0, 10.0], cost=95.0, first=0.5, trace=[(0.5, 130.0), (4.0, 95.0)]),
+        _record(3, "ompl-rrtstar", 10.0, 2, [1.0, 10.0], cost=110.0, first=2.0, trace=[(2.0, 120.0), (6.0, 110.0)]),
+        _record(4, "ompl-rrtstar", 10.0, 3, [1.0, 10.0]),
+        _record(5, "ompl-rrtstar", 10.0, 4, [1.0, 10.0], status="error", error="worker exited with code -11"),
+        _record(6, "ompl-rrtconnect", 10.0, 1, [10.0], cost=105.0, first=0.01, trace=[(0.01, 140.0), (0.2, 105.0)],
+                unsimplified_cost=140.0, certified=False, certification="step 3: clearance"),
+    ]
+
+
+def test_rows_read_anytime_runs_at_every_budget():
+    rows = [row for record in _synthetic_records() for row in budget_rows(record)]
+    rrtstar_1s = [r for r in rows if r["planner"] == "ompl-rrtstar" and r["budget_s"] == 1.0]
+    assert [(r["solved"], r["cost"], r["status"], r["derived"]) for r in rrtstar_1s[:3]] == \
+        [(True, 130.0, "solved", True), (False, rrtstar_1s[1]["cost"], "time_limit", True),
+         (False, rrtstar_1s[2]["cost"], "time_limit", True)]
+    assert rrtstar_1s[3]["status"] == "error"
+    assert all(r["step_checks"] is None and r["memory_mb"] is None for r in rrtstar_1s)  # of the whole run
+    at_10 = [r for r in rows if r["planner"] == "ompl-rrtstar" and r["budget_s"] == 10.0]
+    assert [r["cost"] for r in at_10[:2]] == [95.0, 110.0] and at_10[0]["step_checks"] == 300
+
+
+def test_summary_medians_success_ratio_and_flags():
+    rows = [row for record in _synthetic_records() for row in budget_rows(record)]
+    assert reference_costs(rows) == {"s": 100.0}
+    summary = {(s.planner, s.budget_s): s for s in summarize(rows)}
+    assert list(summary) == [("astar-8", 1.0), ("astar-8", 10.0), ("ompl-rrtstar", 1.0), ("ompl-rrtstar", 10.0),
+                             ("ompl-rrtconnect", 10.0)]
+    star = summary[("ompl-rrtstar", 10.0)]
+    assert (star.runs, star.solved, star.success_rate, star.errors) == (4, 2, 0.5, 1)
+    assert star.cost_median == pytest.approx(102.5) and star.cost_min == 95.0
+    assert (star.cost_q25, star.cost_q75) == pytest.approx((98.75, 106.25))
+    assert star.first_solution_median_s == pytest.approx(1.25)
+    assert star.cost_ratio == pytest.approx(1.025)
+    assert star.below_optimum and star.below_optimum_pct == pytest.approx(5.0)
+    assert star.step_checks_median == pytest.approx(400.0) and not star.derived  # runs 2 and 3 (4 unsolved: 500)
+    early = summary[("ompl-rrtstar", 1.0)]
+    assert early.derived and (early.solved, early.cost_median, early.below_optimum) == (1, 130.0, False)
+    assert early.step_checks_median is None and early.memory_median_mb is None
+    connect = summary[("ompl-rrtconnect", 10.0)]
+    assert connect.certification_failures == 1 and not connect.below_optimum
+    astar = summary[("astar-8", 10.0)]
+    assert astar.cost_ratio == 1.0 and not astar.below_optimum and astar.success_rate == 1.0
+
+
+def test_summary_without_an_astar_solution_has_no_ratio():
+    rows = budget_rows(_record(0, "astar-8", 1.0, None, [1.0], status="time_limit"))
+    rows += budget_rows(_record(1, "ompl-rrtstar", 1.0, 1, [1.0], cost=50.0, first=0.1, trace=[(0.1, 50.0)]))
+    star = summarize(rows)[1]
+    assert star.reference_cost is None and star.cost_ratio is None and not star.below_optimum
+
+
+# --------------------------------------------------------------------------------------------
+# the OMPL benchmark log, read back by a parser that follows ompl_benchmark_statistics.py
+
+
+def _value(text):
+    return None if text in ("", "nan", "inf") else text
+
+
+def _multiline(lines):
+    assert next(lines).startswith("<<<|")
+    body = []
+    for line in lines:
+        if line.startswith("|>>>"):
+            return "\n".join(body)
+        body.append(line)
+    raise AssertionError("missing |>>>")
+
+
+def parse_ompl_log(text):
+    """The log as readBenchmarkLog reads it: experiment fields, enums, planners with runs and progress."""
+    lines = iter(text.splitlines())
+    version = next(lines).split()
+    assert version[:2] == ["OMPL", "version"]
+    exp = {"version": version[-1], "name": next(lines).split()[-1]}
+    count, *rest = next(lines).split()
+    assert rest == ["experiment", "properties"]
+    for _ in range(int(count)):
+        name_type, value = next(lines).split(" = ")
+        *name, kind = name_type.split(" ")
+        exp["".join(name).replace("-", "_")] = (value, kind)
+    exp["host"] = next(lines).split()[-1]
+    assert next(lines).startswith("Starting at ")
+    exp["setup"], exp["cpuinfo"] = _multiline(lines), _multiline(lines)
+    for key, words in (("seed", ["is", "the", "random", "seed"]), ("timelimit", ["seconds", "per", "run"]),
+                       ("memorylimit", ["MB", "per", "run"]), ("runcount", ["runs", "per", "planner"]),
+                       ("totaltime", ["seconds", "spent", "to", "collect", "the", "data"])):
+        tokens = next(lines).split()
+        assert tokens[1:] == words
+        exp[key] = float(tokens[0])
+    tokens = next(lines).split()
+    assert tokens[1:] == ["enum", "type"]
+    enums = [next(lines).split("|") for _ in range(int(tokens[0]))]
+    planners = {}
+    for _ in range(int(next(lines).split()[0])):
+        name = next(lines)
+        common = [next(lines) for _ in range(int(next(lines).split()[0]))]
+        properties = ["_".join(next(lines).split()[:-1]) for _ in range(int(next(lines).split()[0]))]
+        runs = [[_value(x) for x in next(lines).split("; ")[:-1]] for _ in range(int(next(lines).split()[0]))]
+        planner = {"common": common, "properties": properties, "runs": runs, "progress": None}
+        line = next(lines).strip()
+        if line != ".":
+            names = ["_".join(next(lines).split()[:-1]) for _ in range(int(line.split()[0]))]
+            series = [[[_value(x) for x in sample.split(",")[:-1]] for sample in next(lines).split(";")[:-1]]
+                      for _ in range(int(next(lines).split()[0]))]
+            planner["progress"] = {"properties": names, "runs": series}
+            assert next(lines).strip() == "."
+        planners[name] = planner
+    assert next(lines, None) is None
+    return exp, enums, planners
+
+
+def test_arena_log_round_trips(tmp_path):
+    records = _synthetic_records()
+    experiment = ArenaExperiment(scenario="s", scenario_path="/x/s.toml", clusters=2, budgets=[1.0, 10.0],
+                                 seeds=[1, 2, 3, 4], ompl_version="1.5.2", host="box", started=datetime.now(),
+                                 setup="line one\nline two", cpu_info="cpu\n2 cores", memory_limit_mb=8192.0)
+    path = write_arena_log(tmp_path / "s.log", experiment, records)
+    exp, enums, planners = parse_ompl_log(path.read_text())
+    assert (exp["version"], exp["name"], exp["host"], exp["timelimit"], exp["runcount"]) == \
+        ("1.5.2", "mccd-s", "box", 10.0, 4)
+    assert exp["dimension"] == ("12", "INTEGER") and exp["budgets"] == ("1,10", "TEXT")
+    assert exp["setup"] == "line one\nline two"
+    assert enums == [["status", *STATUS_ENUM]]
+    assert list(planners) == ["astar-8 [1 s]", "astar-8 [10 s]", "ompl-rrtstar", "ompl-rrtconnect [10 s]"]
+    names = ["_".join(p.split()[:-1]) for p in sorted(RUN_PROPERTIES)]
+    for planner in planners.values():
+        assert planner["properties"] == names and all(len(run) == len(names) for run in planner["runs"])
+        assert planner["progress"]["properties"] == ["_".join(p.split()[:-1]) for p in PROGRESS_PROPERTIES]
+        assert len(planner["progress"]["runs"]) == len(planner["runs"])
+    star = planners["ompl-rrtstar"]
+    column = {name: [run[i] for run in star["runs"]] for i, name in enumerate(names)}
+    assert [float(c) if c else None for c in column["best_cost"]] == [95.0, 110.0, None, None]
+    assert column["solved"] == ["1", "1", "0", "0"] and column["seed"] == ["1", "2", "3", "4"]
+    assert column["status"] == ["6", "6", "4", "7"] and column["mccd_status"][3] == "error"
+    connect = planners["ompl-rrtconnect [10 s]"]["runs"][0]
+    assert float(connect[names.index("solution_length")]) == 140.0
+    assert float(connect[names.index("simplified_solution_length")]) == 105.0
+    assert connect[names.index("certified")] == "0"
+    first_run = star["progress"]["runs"][0]
+    times = progress_times(10.0)
+    assert [float(s[1]) for s in first_run] == times.tolist()
+    expected = best_cost_at(records[2].cost_trace, times)
+    assert [float(s[0]) if s[0] else math.inf for s in first_run] == expected.tolist()
+
+
+# --------------------------------------------------------------------------------------------
+# input validation
+
+
+def test_bad_input_names_the_value(tmp_path):
+    with pytest.raises(mccd.InvalidInputError, match="nope.toml"):
+        run_benchmark([tmp_path / "nope.toml"], planners="astar-8", out=tmp_path)
+    with pytest.raises(mccd.InvalidInputError, match="'dijkstra'"):
+        run_benchmark([PAPER2], planners="dijkstra", out=tmp_path)
+    with pytest.raises(mccd.InvalidInputError, match="-1"):
+        run_benchmark([PAPER2], planners="astar-8", budgets=[1, -1], out=tmp_path)
+    with pytest.raises(mccd.InvalidInputError, match="seeds = 0"):
+        run_benchmark([PAPER2], planners="astar-8", seeds=0, out=tmp_path)
+    with pytest.raises(mccd.InvalidInputError, match="jobs = 1000"):
+        run_benchmark([PAPER2], planners="astar-8", jobs=1000, out=tmp_path)
+
+
+def test_missing_ompl_planner_is_not_available(monkeypatch):
+    monkeypatch.setattr(mccd.planning, "available_planners", lambda: ["astar"])
+    with pytest.raises(mccd.NotAvailableError, match="ompl-bitstar.*available: astar-8, astar-4"):
+        resolve_planners("astar,ompl-bitstar")
+    assert resolve_planners("all") == ["astar-8", "astar-4"]
+
+
+# --------------------------------------------------------------------------------------------
+# a tiny benchmark, end to end
+
+
+def _planners():
+    return ["astar-8", "ompl-rrtconnect"] if mccd.HAVE_OMPL else ["astar-8"]
+
+
+@pytest.fixture(scope="module")
+def tiny_benchmark(tmp_path_factory):
+    out = tmp_path_factory.mktemp("bench")
+    return out, run_benchmark([PAPER2], planners=_planners(), budgets=[1, 0.3], seeds=2, jobs=1, out=out,
+                              progress=False)
+
+
+def test_tiny_benchmark_writes_every_file(tiny_benchmark):
+    out, result = tiny_benchmark
+    names = {"runs.csv", "runs.json", "summary.csv", "summary.json", "summary.md", "cost_vs_time_paper_case2.png",
+             "paper_case2.log"}
+    assert {p.name for p in result.files} == names
+    assert all((out / name).stat().st_size > 0 for name in names)
+    with open(out / "runs.csv", newline="") as handle:
+        assert len(list(csv.DictReader(handle))) == len(result.rows)
+    runs = json.loads((out / "runs.json").read_text())
+    assert runs["machine"]["cpu_count"] and "cpu_model" in runs["machine"] and "ompl_version" in runs["machine"]
+    assert len(runs["records"]) == len(result.records)
+    assert len(json.loads((out / "summary.json").read_text())["summary"]) == len(result.summary)
+    assert "## paper_case2" in (out / "summary.md").read_text()
+    _, _, planners = parse_ompl_log((out / "paper_case2.log").read_text())
+    assert sum(len(p["runs"]) for p in planners.values()) == len(result.records)
+
+
+def test_tiny_benchmark_rows_are_consistent(tiny_benchmark):
+    _, result = tiny_benchmark
+    astar = [r for r in result.rows if r["planner"] == "astar-8"]
+    assert [r["budget_s"] for r in astar] == [0.3, 1.0]
+    expected = mccd.plan(mccd.load_scenario(PAPER2), moves=8)
+    assert all(r["solved"] and r["cost"] == expected.cost and r["certified"] for r in astar)
+    assert all(r["status"] != "error" for r in result.rows)
+    assert all(r["memory_mb"] >= 0 and r["core"] is not None for r in result.rows)
+    summary = {(s.planner, s.budget_s): s for s in result.summary}
+    assert summary[("astar-8", 1.0)].cost_ratio == 1.0
+
+
+@pytest.mark.skipif(not mccd.HAVE_OMPL, reason="built without OMPL")
+def test_tiny_benchmark_ompl_rows_are_certified(tiny_benchmark):
+    _, result = tiny_benchmark
+    ompl = [r for r in result.rows if r["planner"] == "ompl-rrtconnect"]
+    assert len(ompl) == 4 and {r["seed"] for r in ompl} == {1, 2}
+    assert all(r["certified"] for r in ompl if r["solved"])
+    assert all(not r["derived"] for r in ompl)  # RRT-Connect runs for each budget
+
+
+def test_cli_bench_exit_codes(tmp_path, capsys):
+    code = main(["bench", str(PAPER2), "--planners", "astar-8", "--budgets", "0.3", "--seeds", "1", "--out",
+                 str(tmp_path), "--no-progress"])
+    out, err = capsys.readouterr()
+    assert code == 0 and "| astar-8 | 0.3 |" in out and (tmp_path / "summary.md").exists()
+    assert main(["bench", str(PAPER2), "--budgets", "0,1", "--out", str(tmp_path)]) == 2
+    assert "time budget 0.0 s" in capsys.readouterr().err
+    assert main(["bench", str(tmp_path / "missing.toml"), "--out", str(tmp_path)]) == 2
+    assert "missing.toml" in capsys.readouterr().err
