@@ -12,6 +12,9 @@ cost_vs_time_<scenario>.png, <scenario>.log for Planner Arena). Prints the markd
     .venv/bin/python benchmarks/bench_planners.py --scenarios paper_case2 narrow_channel \\
         --planners astar-8,ompl-bitstar --budgets 1,10 --seeds 5
 
+A long benchmark can run scenario by scenario (``--scenarios X --out DIR_X``) and be combined:
+``bench_planners.py --merge DIR_1 DIR_2 ... --out benchmarks/results/planners``.
+
 Scenarios are names under scenarios/ or paths to TOML files. To build the Planner Arena database:
 ``ompl_benchmark_statistics.py benchmarks/results/planners/*.log -d planners.db``.
 """
@@ -23,6 +26,8 @@ from pathlib import Path
 
 import mccd
 from mccd.bench.cli import add_options, run_from_args
+from mccd.bench.merge import merge_results
+from mccd.bench.report import markdown_tables
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -40,9 +45,15 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0],
                                      formatter_class=argparse.ArgumentDefaultsHelpFormatter)
     parser.add_argument("--scenarios", nargs="+", default=SCENARIOS, metavar="NAME", help="scenario names or files")
+    parser.add_argument("--merge", nargs="+", default=None, metavar="DIR",
+                        help="instead of running: combine these benchmark output directories into --out")
     add_options(parser, out_default=str(ROOT / "benchmarks" / "results" / "planners"))
     args = parser.parse_args(argv)
     try:
+        if args.merge:
+            result = merge_results(args.merge, args.out)
+            print(markdown_tables(result.summary, result.meta["settings"]["clusters"]))
+            return 0
         return run_from_args(args, [scenario_path(name) for name in args.scenarios])
     except mccd.MccdError as exc:
         print(f"error: {exc}", file=sys.stderr)

@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+from dataclasses import asdict
 from datetime import datetime
 
 import numpy as np
@@ -324,3 +325,27 @@ def test_cli_bench_exit_codes(tmp_path, capsys):
     assert "time budget 0.0 s" in capsys.readouterr().err
     assert main(["bench", str(tmp_path / "missing.toml"), "--out", str(tmp_path)]) == 2
     assert "missing.toml" in capsys.readouterr().err
+
+
+def test_merge_combines_scenario_runs_and_refuses_mismatches(tmp_path, tiny_benchmark):
+    from mccd.bench.merge import merge_results
+
+    paper_dir, paper = tiny_benchmark
+    channel_dir = tmp_path / "channel"
+    channel = run_benchmark([SCENARIOS / "narrow_channel.toml"], planners="astar-8", budgets=[1, 0.3], seeds=2,
+                            jobs=1, out=channel_dir, progress=False)
+    merged = merge_results([paper_dir, channel_dir], tmp_path / "merged")
+    assert len(merged.records) == len(paper.records) + len(channel.records)
+    assert [asdict(r) for r in merged.summary] == [asdict(r) for r in paper.summary + channel.summary]
+    assert set(merged.meta["settings"]["scenarios"]) == {"paper_case2", "narrow_channel"}
+    for name in ("summary.md", "runs.json", "cost_vs_time_narrow_channel.png", "paper_case2.log"):
+        assert (tmp_path / "merged" / name).is_file()
+    with pytest.raises(mccd.InvalidInputError, match="in two of the inputs"):
+        merge_results([paper_dir, paper_dir], tmp_path / "twice")
+    other = run_benchmark([SCENARIOS / "narrow_channel.toml"], planners="astar-8", budgets=[2], seeds=1, jobs=1,
+                          out=tmp_path / "other", progress=False)
+    assert other.records
+    with pytest.raises(mccd.InvalidInputError, match="budgets"):
+        merge_results([paper_dir, tmp_path / "other"], tmp_path / "mixed")
+    with pytest.raises(mccd.InvalidInputError, match="no runs.json"):
+        merge_results([tmp_path], tmp_path / "none")

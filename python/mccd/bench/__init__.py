@@ -40,7 +40,7 @@ from mccd.bench.runs import RunRecord, budget_rows, build_runs
 from mccd.bench.summary import SummaryRow, reference_costs, summarize
 
 __all__ = ["DEFAULT_BUDGETS", "DEFAULT_SEEDS", "BenchmarkResult", "available_bench_planners", "run_benchmark",
-           "validate_budgets"]
+           "validate_budgets", "write_results"]
 
 DEFAULT_BUDGETS = (1.0, 10.0, 60.0)
 DEFAULT_SEEDS = 10
@@ -144,9 +144,15 @@ def run_benchmark(scenarios: Sequence[str | Path], planners: Iterable[str] | str
     records = execute_runs(build_runs(stems, names, budget_list, int(seeds)), jobs=int(jobs), progress=progress)
     settings["elapsed_s"] = time.perf_counter() - start
 
+    return write_results(out, records, meta)
+
+
+def write_results(out: Path, records: Sequence[RunRecord], meta: dict[str, Any]) -> BenchmarkResult:
+    """Summarises ``records`` and writes every output file into ``out`` (see the module docstring)."""
     rows = [row for record in records for row in budget_rows(record)]
     summary = summarize(rows)
+    clusters = meta["settings"]["clusters"]
     report = markdown_report(summary, clusters, meta)
     files = write_runs(out, rows, records, meta) + write_summary(out, summary, report, meta)
     files += _write_scenario_files(out, records, clusters, reference_costs(rows), meta)
-    return BenchmarkResult(records=records, rows=rows, summary=summary, report=report, files=files, meta=meta)
+    return BenchmarkResult(records=list(records), rows=rows, summary=summary, report=report, files=files, meta=meta)

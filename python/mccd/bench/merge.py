@@ -1,0 +1,62 @@
+"""Combining benchmark output directories into one, e.g. a long benchmark run scenario by scenario.
+
+Each input is a directory that ``run_benchmark`` wrote (its ``runs.json`` holds every run's record
+and the settings). The merged directory gets the same files, regenerated from all records; the
+inputs must share budgets (the anytime planners are read at them) and may not repeat a scenario.
+"""
+
+from __future__ import annotations
+
+import json
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+from mccd import _core
+from mccd.bench import BenchmarkResult, write_results
+from mccd.bench.runs import RunRecord
+
+__all__ = ["merge_results"]
+
+
+def _load(directory: Path) -> tuple[dict[str, Any], list[RunRecord]]:
+    path = directory / "runs.json"
+    if not path.is_file():
+        raise _core.InvalidInputError(f"{directory}: no runs.json (not a benchmark output directory)")
+    data = json.loads(path.read_text(encoding="utf-8"))
+    return {"machine": data["machine"], "settings": data["settings"]}, [RunRecord.from_dict(r) for r in data["records"]]
+
+
+def _merged_settings(metas: Sequence[dict[str, Any]], sources: Sequence[Path]) -> dict[str, Any]:
+    first = metas[0]["settings"]
+    merged = {**first, "scenarios": {}, "clusters": {}, "planners": [], "anytime": [], "elapsed_s": 0.0}
+    for meta, source in zip(metas, sources):
+        settings = meta["settings"]
+        if settings["budgets"] != first["budgets"]:
+            raise _core.InvalidInputError(f"{source}: budgets {settings['budgets']} differ from {first['budgets']} "
+                                          f"({sources[0]})")
+        for stem, path in settings["scenarios"].items():
+            if stem in merged["scenarios"]:
+                raise _core.InvalidInputError(f"{source}: scenario '{stem}' is in two of the inputs")
+            merged["scenarios"][stem] = path
+        merged["clusters"].update(settings["clusters"])
+        for key in ("planners", "anytime"):
+            merged[key] += [p for p in settings[key] if p not in merged[key]]
+        merged["seeds"] = min(merged["seeds"], settings["seeds"])
+        merged["started"] = min(merged["started"], settings["started"])
+        merged["elapsed_s"] += settings.get("elapsed_s", 0.0)
+    return merged
+
+
+def merge_results(inputs: Sequence[str | Path], out: str | Path) -> BenchmarkResult:
+    """Writes the benchmark files of all ``inputs`` together into ``out``."""
+    sources = [Path(p) for p in inputs]
+    if not sources:
+        raise _core.InvalidInputError("no benchmark directory to merge")
+    loaded = [_load(d) for d in sources]
+    metas = [meta for meta, _ in loaded]
+    meta = {"machine": metas[0]["machine"], "settings": _merged_settings(metas, sources)}
+    records = [record for _, recs in loaded for record in recs]
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    return write_results(out, records, meta)
