@@ -13,15 +13,21 @@ namespace {
 
 // Two clusters in a 40 m square; each translates by 10 m along x. Far apart, so the straight
 // joint segment from start to goal is valid (checked in the test).
+// A 40 m square airspace holding the given clusters (lambda_min 0.5, delta 0.2 m, eps 0.3 m).
+SafetyProblem square_airspace(const std::vector<std::pair<Triangle, const char*>>& clusters) {
+  SafetyProblem problem;
+  problem.airspace = {0, 40, 0, 40};
+  for (const auto& [leaders, name] : clusters) problem.clusters.push_back({leaders, 0.5, 0.2, 0.3, name});
+  return problem;
+}
+
 struct OpenProblem {
   SafetyProblem problem;
   std::vector<Vec2> start, goal;
   OpenProblem() {
-    problem.airspace = {0, 40, 0, 40};
     const Triangle a{Vec2(5, 5), Vec2(9, 5), Vec2(5, 9)};
     const Triangle b{Vec2(5, 28), Vec2(9, 28), Vec2(5, 32)};
-    problem.clusters.push_back({a, 0.5, 0.2, 0.3, "low"});
-    problem.clusters.push_back({b, 0.5, 0.2, 0.3, "high"});
+    problem = square_airspace({{a, "low"}, {b, "high"}});
     for (const Triangle& t : {a, b})
       for (const Vec2& p : t) {
         start.push_back(p);
@@ -35,9 +41,8 @@ struct WalledGoal {
   SafetyProblem problem;
   std::vector<Vec2> start, goal;
   WalledGoal() {
-    problem.airspace = {0, 40, 0, 40};
     const Triangle t{Vec2(2, 2), Vec2(5, 2), Vec2(2, 5)};
-    problem.clusters.push_back({t, 0.5, 0.2, 0.3, "walled"});
+    problem = square_airspace({{t, "walled"}});
     auto box = [](double x0, double y0, double x1, double y1) {
       return make_convex_polygon({Vec2(x0, y0), Vec2(x1, y0), Vec2(x1, y1), Vec2(x0, y1)}, "wall");
     };
