@@ -137,6 +137,17 @@ def test_summary_medians_success_ratio_and_flags():
     assert astar.cost_ratio == 1.0 and not astar.below_optimum and astar.success_rate == 1.0
 
 
+def test_overview_has_one_line_per_planner_with_each_budget():
+    from mccd.bench.report import overview_table
+
+    rows = [row for record in _synthetic_records() for row in budget_rows(record)]
+    lines = overview_table(summarize(rows)).splitlines()
+    body = {line.split(" | ")[1]: line for line in lines if line.startswith("| s |")}
+    assert list(body) == ["astar-8", "ompl-rrtstar", "ompl-rrtconnect"]
+    assert body["ompl-rrtstar"] == "| s | ompl-rrtstar | 1/4, 1.300 | 2/4, 1.025 | 95.00 (5.0 % below A*) |"
+    assert body["ompl-rrtconnect"] == "| s | ompl-rrtconnect |  | 1/1, 1.050 | 105.00 |"
+
+
 def test_summary_without_an_astar_solution_has_no_ratio():
     rows = budget_rows(_record(0, "astar-8", 1.0, None, [1.0], status="time_limit"))
     rows += budget_rows(_record(1, "ompl-rrtstar", 1.0, 1, [1.0], cost=50.0, first=0.1, trace=[(0.1, 50.0)]))

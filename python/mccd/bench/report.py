@@ -13,8 +13,8 @@ from typing import Any
 from mccd.bench.runs import ROW_FIELDS, RunRecord
 from mccd.bench.summary import SummaryRow, markdown_table
 
-__all__ = ["FAIRNESS", "BUDGETS_NOTE", "COLUMNS_NOTE", "markdown_report", "markdown_tables", "scenario_heading", "write_runs",
-           "write_summary"]
+__all__ = ["FAIRNESS", "BUDGETS_NOTE", "COLUMNS_NOTE", "markdown_report", "markdown_tables", "overview_table",
+           "scenario_heading", "write_runs", "write_summary"]
 
 FAIRNESS = (
     "Fairness: every planner uses the same certified checker (the OMPL motion validator calls the same "
@@ -97,7 +97,37 @@ def markdown_report(summary: Sequence[SummaryRow], clusters: dict[str, int | Non
         f"Budgets {', '.join(f'{b:g}' for b in settings['budgets'])} s; {settings['seeds']} seed(s) per OMPL "
         f"planner; {settings['jobs']} worker(s) at a time; started {settings['started']}.",
     ]
-    return "\n".join(lines) + "\n\n" + markdown_tables(summary, clusters)
+    return "\n".join(lines) + "\n\n" + overview_table(summary) + "\n\n" + markdown_tables(summary, clusters)
+
+
+def overview_table(summary: Sequence[SummaryRow]) -> str:
+    """One line per (scenario, planner): solved share and median cost / A* optimum at each budget, and the
+    cheapest plan found at the largest budget (with how far below the grid optimum it is, if it is)."""
+    budgets = sorted({row.budget_s for row in summary})
+    head = ["scenario", "planner"] + [f"{b:g} s: solved, cost/A*" for b in budgets] + ["min cost (largest budget)"]
+    lines = ["## Overview", "",
+             "Cost / A* = median cost of the solved runs over the grid optimum (8-move A*); min cost: the cheapest "
+             "plan over all seeds at the largest budget.", "",
+             "| " + " | ".join(head) + " |", "|" + "|".join("---" for _ in head) + "|"]
+    groups: dict[tuple[str, str], dict[float, SummaryRow]] = {}
+    for row in summary:
+        groups.setdefault((row.scenario, row.planner), {})[row.budget_s] = row
+    for (scenario, planner), by_budget in groups.items():
+        cells = [scenario, planner]
+        for budget in budgets:
+            row = by_budget.get(budget)
+            if row is None:
+                cells.append("")
+                continue
+            ratio = "" if row.cost_ratio is None else f", {row.cost_ratio:.3f}"
+            cells.append(f"{row.solved}/{row.runs}{ratio}")
+        last = by_budget.get(budgets[-1])
+        best = "" if last is None or last.cost_min is None else f"{last.cost_min:.2f}"
+        if last is not None and last.below_optimum:
+            best += f" ({last.below_optimum_pct:.1f} % below A*)"
+        cells.append(best)
+        lines.append("| " + " | ".join(cells) + " |")
+    return "\n".join(lines)
 
 
 def markdown_tables(summary: Sequence[SummaryRow], clusters: dict[str, int | None]) -> str:
