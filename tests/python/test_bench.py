@@ -360,3 +360,29 @@ def test_merge_combines_scenario_runs_and_refuses_mismatches(tmp_path, tiny_benc
         merge_results([paper_dir, tmp_path / "other"], tmp_path / "mixed")
     with pytest.raises(mccd.InvalidInputError, match="no runs.json"):
         merge_results([tmp_path], tmp_path / "none")
+
+
+def test_merge_adds_a_planner_run_later_on_the_same_scenario(tmp_path, tiny_benchmark):
+    from mccd.bench.merge import merge_results
+
+    paper_dir, paper = tiny_benchmark
+    assert "astar-4" not in {r.spec.planner for r in paper.records}
+    later = run_benchmark([PAPER2], planners="astar-4", budgets=[1, 0.3], seeds=1, jobs=1, out=tmp_path / "later",
+                          progress=False)
+    merged = merge_results([paper_dir, tmp_path / "later"], tmp_path / "merged")
+    rows = {(s.planner, s.budget_s): s for s in merged.summary}
+    four = mccd.plan(mccd.load_scenario(PAPER2), moves=4).cost
+    eight = mccd.plan(mccd.load_scenario(PAPER2), moves=8).cost
+    # the later planner is measured against the A* optimum of the earlier input
+    assert rows[("astar-4", 1.0)].cost_ratio == pytest.approx(four / eight)
+    assert [s.planner for s in merged.summary][-2:] == ["astar-4", "astar-4"]
+    assert len(merged.records) == len(paper.records) + len(later.records)
+    with pytest.raises(mccd.InvalidInputError, match="'astar-4' on scenario 'paper_case2' is also in"):
+        merge_results([paper_dir, tmp_path / "later", tmp_path / "later"], tmp_path / "twice")
+    copy = tmp_path / "copy" / PAPER2.name
+    copy.parent.mkdir()
+    copy.write_text(PAPER2.read_text())
+    run_benchmark([copy], planners="astar-4", budgets=[1, 0.3], seeds=1, jobs=1, out=tmp_path / "elsewhere",
+                  progress=False)
+    with pytest.raises(mccd.InvalidInputError, match="scenario 'paper_case2' is .* in an earlier input"):
+        merge_results([paper_dir, tmp_path / "elsewhere"], tmp_path / "mixed")

@@ -2,7 +2,8 @@
 
 Each input is a directory that ``run_benchmark`` wrote (its ``runs.json`` holds every run's record
 and the settings). The merged directory gets the same files, regenerated from all records; the
-inputs must share budgets (the anytime planners are read at them) and may not repeat a scenario.
+inputs must share budgets (the anytime planners are read at them). A scenario may be in several inputs
+(e.g. one more planner run later) if it comes from the same file and no planner is run on it twice.
 """
 
 from __future__ import annotations
@@ -36,9 +37,9 @@ def _merged_settings(metas: Sequence[dict[str, Any]], sources: Sequence[Path]) -
             raise _core.InvalidInputError(f"{source}: budgets {settings['budgets']} differ from {first['budgets']} "
                                           f"({sources[0]})")
         for stem, path in settings["scenarios"].items():
-            if stem in merged["scenarios"]:
-                raise _core.InvalidInputError(f"{source}: scenario '{stem}' is in two of the inputs")
-            merged["scenarios"][stem] = path
+            if merged["scenarios"].setdefault(stem, path) != path:
+                raise _core.InvalidInputError(f"{source}: scenario '{stem}' is {path} here but "
+                                              f"{merged['scenarios'][stem]} in an earlier input")
         merged["clusters"].update(settings["clusters"])
         for key in ("planners", "anytime"):
             merged[key] += [p for p in settings[key] if p not in merged[key]]
@@ -48,12 +49,24 @@ def _merged_settings(metas: Sequence[dict[str, Any]], sources: Sequence[Path]) -
     return merged
 
 
+def _refuse_repeated_runs(loaded: Sequence[tuple[dict[str, Any], list[RunRecord]]], sources: Sequence[Path]) -> None:
+    """The same (scenario, planner) in two inputs would count its seeds twice."""
+    seen: dict[tuple[str, str], Path] = {}
+    for (_, records), source in zip(loaded, sources):
+        for key in dict.fromkeys((r.spec.scenario, r.spec.planner) for r in records):
+            if key in seen:
+                raise _core.InvalidInputError(f"{source}: planner '{key[1]}' on scenario '{key[0]}' is also in "
+                                              f"{seen[key]} (in two of the inputs)")
+            seen[key] = source
+
+
 def merge_results(inputs: Sequence[str | Path], out: str | Path) -> BenchmarkResult:
     """Writes the benchmark files of all ``inputs`` together into ``out``."""
     sources = [Path(p) for p in inputs]
     if not sources:
         raise _core.InvalidInputError("no benchmark directory to merge")
     loaded = [_load(d) for d in sources]
+    _refuse_repeated_runs(loaded, sources)
     metas = [meta for meta, _ in loaded]
     meta = {"machine": metas[0]["machine"], "settings": _merged_settings(metas, sources)}
     records = [record for _, recs in loaded for record in recs]
