@@ -36,13 +36,15 @@ inline py::array_t<double> cost_trace_array(const PlanResult& r) {
   return out;
 }
 
-/// A planner ProgressCallback from an optional Python callable (see progress.hpp). It refers to
-/// `progress` (which must outlive the run) instead of holding a reference count: the planners
-/// copy the callback with the GIL released.
+/// A planner ProgressCallback from an optional Python callable (see progress.hpp). Installed even
+/// without one, so that Ctrl-C still stops the run. It refers to `progress` (which must outlive the
+/// run) instead of holding a reference count: the planners copy the callback with the GIL released.
 inline ProgressCallback planner_progress(const std::optional<py::function>& progress) {
-  if (!progress) return {};
+  if (!progress) {
+    return [](const PlanStats&) { return py_progress::keep_going(); };
+  }
   const py::function* callback = &*progress;
-  return [callback](const PlanStats& stats) { return py_progress::keep_going(py_progress::call(*callback, stats)); };
+  return [callback](const PlanStats& stats) { return py_progress::keep_going(*callback, stats); };
 }
 
 }  // namespace mccd

@@ -187,7 +187,7 @@ void bind_sim(py::module_& m) {
         if (!progress.is_none() && !PyCallable_Check(progress.ptr()))
           throw InvalidInputError("progress must be callable or None");
         // Called about every 1 % with the GIL re-acquired; also lets Ctrl-C interrupt the run.
-        const SimProgress report = [&progress](double fraction) { py_progress::call(progress, fraction); };
+        const SimProgress report = [&progress](double fraction) { py_progress::notify(progress, fraction); };
         py::gil_scoped_release release;
         return simulate(setup, settings, report);
       },

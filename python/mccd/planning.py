@@ -11,7 +11,8 @@ Two planners share one result type (``_core.PlanResult``), one certified checker
   ``optimality_tolerance`` of the straight-line lower bound).
 
 The search runs in C++ with the GIL released; ``progress`` (optional) receives the running
-statistics about every 0.25 s and may return False to stop. A limit or an infeasible problem is a
+statistics about every 0.25 s and may return False to stop (an exception it raises propagates);
+Ctrl-C stops a run within about 0.25 s, callback or not. A limit or an infeasible problem is a
 status of the result, never an exception.
 """
 

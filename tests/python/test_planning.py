@@ -401,6 +401,20 @@ def test_progress_callback_returning_false_stops_the_search(scenarios):
     assert elapsed < 2.0  # about 0.25 s: the first call stops it
 
 
+def test_progress_answers_are_python_truth_values(scenarios):
+    # numpy's bool counts like bool; an exception raised by the answer's __bool__ propagates as itself
+    t0 = time.perf_counter()
+    r = mccd.plan(_scenario(scenarios, HARD), moves=8, time_limit=30.0, progress=lambda stats: np.bool_(False))
+    assert r.status == "time_limit" and time.perf_counter() - t0 < 2.0
+
+    class NoTruthValue:
+        def __bool__(self):
+            raise ZeroDivisionError("no truth value")
+
+    with pytest.raises(ZeroDivisionError, match="no truth value"):
+        mccd.plan(_scenario(scenarios, HARD), moves=8, time_limit=30.0, progress=lambda stats: NoTruthValue())
+
+
 def test_progress_callback_exception_propagates(scenarios):
     def progress(stats):
         raise RuntimeError("stop from the callback")
