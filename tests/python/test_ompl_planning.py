@@ -207,3 +207,27 @@ def test_no_ompl_type_in_a_public_header():
     assert len(headers) > 20
     offenders = [str(p.relative_to(include)) for p in headers if "ompl::" in code(p) or "<ompl/" in code(p)]
     assert offenders == []
+
+
+_REPEATED_AITSTAR = """
+import sys, mccd
+scenario = mccd.load_scenario(sys.argv[1])
+def rss_mb():
+    with open("/proc/self/statm") as f:
+        return int(f.read().split()[1]) * 4096 / 2**20
+growth = []
+for seed in range(1, 7):
+    mccd.plan(scenario, planner="ompl-aitstar", time_limit=1.0, seed=seed)
+    growth.append(rss_mb())
+print(growth[-1] - growth[0])
+"""
+
+
+@needs_ompl
+def test_repeated_aitstar_runs_do_not_keep_their_graphs():
+    # OMPL's AITstar::getPlannerData keeps every vertex in a function-static set (about 1.3 MB per
+    # 1 s run here when it was called); the planner must not call it.
+    done = subprocess.run([sys.executable, "-c", _REPEATED_AITSTAR, str(SCENARIOS / "paper_case1.toml")],
+                          capture_output=True, text=True, timeout=120)
+    assert done.returncode == 0, done.stderr
+    assert float(done.stdout) < 1.5  # MB of resident growth over five more runs

@@ -55,7 +55,7 @@ struct PlanStats {
   long long expanded = 0;               ///< full nodes expanded
   long long intermediate_expanded = 0;  ///< operator-decomposition node expansions (partial ones included)
   long long reexpanded = 0;             ///< later partial expansions of full nodes (the next f layer)
-  long long generated = 0;              ///< nodes pushed to the open list
+  long long generated = 0;              ///< nodes pushed to the open list (OMPL: graph vertices; 0 for AIT*)
   long long reopened = 0;               ///< closed full nodes reached again with a smaller cost
   long long step_checks = 0;            ///< certified checks computed (per-cluster steps and cluster pairs)
   long long cache_hits = 0;             ///< per-cluster move verdicts answered by the cache

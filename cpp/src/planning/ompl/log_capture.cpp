@@ -1,5 +1,7 @@
 #include "log_capture.hpp"
 
+#include <utility>
+
 namespace mccd::ompl_detail {
 
 namespace {
@@ -29,6 +31,11 @@ ScopedLogCapture::~ScopedLogCapture() {
 std::vector<std::string> ScopedLogCapture::messages() const {
   std::lock_guard<std::mutex> lock(handler_.mutex);
   return handler_.messages;
+}
+
+void ScopedLogCapture::add(std::string note) {
+  std::lock_guard<std::mutex> lock(handler_.mutex);
+  handler_.messages.push_back("mccd: " + std::move(note));
 }
 
 }  // namespace mccd::ompl_detail

@@ -19,6 +19,8 @@ class ScopedLogCapture {
   ScopedLogCapture& operator=(const ScopedLogCapture&) = delete;
   /// The warnings and errors logged so far.
   std::vector<std::string> messages() const;
+  /// A note of mccd's own about the run, kept with OMPL's messages.
+  void add(std::string note);
 
  private:
   struct Handler final : ompl::msg::OutputHandler {

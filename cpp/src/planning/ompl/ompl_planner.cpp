@@ -63,20 +63,6 @@ ob::SpaceInformationPtr leader_space(const StepChecker& checker, ompl_detail::Ch
   return si;
 }
 
-// The planner's "best cost" progress property, as a number (NaN when it has none).
-std::function<double()> best_cost_property(const ob::Planner& planner) {
-  for (const auto& [name, read] : planner.getPlannerProgressProperties()) {
-    if (name.rfind("best cost", 0) != 0) continue;
-    return [read = read] {
-      const std::string text = read();
-      char* end = nullptr;
-      const double value = std::strtod(text.c_str(), &end);
-      return end == text.c_str() ? std::numeric_limits<double>::quiet_NaN() : value;
-    };
-  }
-  return {};
-}
-
 double distance(const std::vector<Vec2>& a, const std::vector<Vec2>& b) {
   double sq = 0;
   for (std::size_t i = 0; i < a.size(); ++i) sq += (a[i] - b[i]).squaredNorm();
@@ -174,7 +160,7 @@ PlanResult plan_ompl(const StepChecker& checker, const std::vector<Vec2>& start,
   ompl_detail::PlannerChoice choice = ompl_detail::make_planner(settings.planner, si, settings.range);
   choice.planner->setProblemDefinition(pdef);
   choice.planner->setup();
-  monitor.set_cost_probe(best_cost_property(*choice.planner), choice.probe);
+  monitor.set_cost_probe(choice.best_cost, choice.probe);
 
   const ob::PlannerTerminationCondition ptc([&monitor] { return monitor.should_stop(); });
   const ob::PlannerStatus status = choice.planner->solve(ptc);
@@ -188,16 +174,27 @@ PlanResult plan_ompl(const StepChecker& checker, const std::vector<Vec2>& start,
   }
 
   if (pdef->hasExactSolution()) {
-    og::PathGeometric path(*pdef->getSolutionPath()->as<og::PathGeometric>());
-    monitor.record(path.length());
+    const ob::PathPtr solution = pdef->getSolutionPath();
+    const og::PathGeometric& found = *solution->as<og::PathGeometric>();
+    monitor.record(found.length());
+    bool simplified = false;
     if (settings.simplify) {
-      result.unsimplified_cost = path.length();
+      result.unsimplified_cost = found.length();
+      og::PathGeometric path(found);
       og::PathSimplifier simplifier(si);  // no goal: the path must keep the exact goal state
       simplifier.simplify(path, ptc, /*atLeastOnce=*/false);
       monitor.rethrow_callback_error();
-      monitor.record(path.length());
+      // Smoothing splits segments and checks only the pieces it moves; a piece the certified check
+      // cannot decide must not cost the plan that was found: fall back to it.
+      try {
+        result.waypoints = certified_waypoints(checker, path, start, goal);
+        monitor.record(path.length());
+        simplified = true;
+      } catch (const NumericalError& e) {
+        log.add("simplified path rejected, the planner's own path is returned: " + std::string(e.what()));
+      }
     }
-    result.waypoints = certified_waypoints(checker, path, start, goal);
+    if (!simplified) result.waypoints = certified_waypoints(checker, found, start, goal);
     result.status = PlanStatus::Solved;
     result.cost = joint_path_cost(result.waypoints);
   } else {
@@ -205,15 +202,17 @@ PlanResult plan_ompl(const StepChecker& checker, const std::vector<Vec2>& start,
   }
   result.objective = result.cost;
 
-  ob::PlannerData graph(si);
-  choice.planner->getPlannerData(graph);
   result.stats = monitor.stats();
-  result.stats.generated = graph.numVertices();
-  result.stats.peak_memory_mb = monitor.peak_memory_mb();
+  result.stats.peak_memory_mb = monitor.peak_memory_mb();  // before the graph copy below
+  if (choice.reports_graph) {
+    ob::PlannerData graph(si);
+    choice.planner->getPlannerData(graph);
+    result.stats.generated = graph.numVertices();
+  }
   result.stats.time_s = seconds();
   result.cost_trace = monitor.trace();
   if (result.status == PlanStatus::Solved) {
-    // The trace ends at the returned plan (probed costs are rounded by OMPL's property strings).
+    // The trace ends at the returned plan's cost (recomputed from its merged waypoints).
     std::vector<CostSample>& trace = result.cost_trace;
     if (!trace.empty() && std::abs(trace.back().cost - result.cost) <= 1e-5 * result.cost)
       trace.back().cost = result.cost;

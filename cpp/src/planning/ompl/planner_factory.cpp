@@ -22,20 +22,39 @@ ompl::base::PlannerPtr with_range(const ompl::base::SpaceInformationPtr& si, dou
   if (range > 0) planner->setRange(range);
   return planner;
 }
+
+// PRM* keeps its best cost in a protected member; its "best cost" progress property prints it
+// with only 6 decimals, which would make the exact final cost look like a late improvement.
+class PRMstarWithBestCost final : public og::PRMstar {
+ public:
+  using og::PRMstar::PRMstar;
+  double best_cost() const { return bestCost_.value(); }
+};
 }  // namespace
 
 // OMPL's defaults otherwise (goal bias 0.05, rewiring factor 1.1, k-nearest, ...): the benchmark
 // compares the planners as OMPL ships them.
 PlannerChoice make_planner(const std::string& name, const ompl::base::SpaceInformationPtr& si, double range) {
   // RRT*, Informed RRT* and BIT* report every improvement through OMPL's intermediate-solution
-  // callback; PRM* and AIT* (OMPL 1.5) do not, so their "best cost" property is probed.
-  if (name == "rrtstar") return {with_range<og::RRTstar>(si, range), CostProbeThread::None, true};
-  if (name == "informed-rrtstar") return {with_range<og::InformedRRTstar>(si, range), CostProbeThread::None, true};
-  if (name == "prmstar") return {std::make_shared<og::PRMstar>(si), CostProbeThread::Helper, true};
+  // callback; PRM* and AIT* (OMPL 1.5) do not, so their best cost is probed.
+  if (name == "rrtstar") return {with_range<og::RRTstar>(si, range), {}, CostProbeThread::None, true, true};
+  if (name == "informed-rrtstar")
+    return {with_range<og::InformedRRTstar>(si, range), {}, CostProbeThread::None, true, true};
+  if (name == "prmstar") {
+    // PRM* finds solutions on its second thread, which also writes the best cost.
+    auto planner = std::make_shared<PRMstarWithBestCost>(si);
+    return {planner, [p = planner.get()] { return p->best_cost(); }, CostProbeThread::Helper, true, true};
+  }
   // OMPL's BIT* defaults to k-nearest connections, which OMPL names "kBITstar".
-  if (name == "bitstar") return {std::make_shared<og::BITstar>(si, "kBITstar"), CostProbeThread::None, true};
-  if (name == "aitstar") return {std::make_shared<og::AITstar>(si), CostProbeThread::Solver, true};
-  if (name == "rrtconnect") return {with_range<og::RRTConnect>(si, range), CostProbeThread::None, false};
+  if (name == "bitstar") return {std::make_shared<og::BITstar>(si, "kBITstar"), {}, CostProbeThread::None, true, true};
+  if (name == "aitstar") {
+    // AITstar::getPlannerData (OMPL 1.5 to 2.0) keeps every vertex it reports in a function-static
+    // set for the life of the process (with the search graph and the SpaceInformation behind it):
+    // a leak per call, so the graph size is not reported for AIT*.
+    auto planner = std::make_shared<og::AITstar>(si);
+    return {planner, [p = planner.get()] { return p->bestCost().value(); }, CostProbeThread::Solver, true, false};
+  }
+  if (name == "rrtconnect") return {with_range<og::RRTConnect>(si, range), {}, CostProbeThread::None, false, true};
   throw InvalidInputError("ompl: unknown planner '" + name + "'");
 }
 

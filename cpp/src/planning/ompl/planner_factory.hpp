@@ -2,6 +2,7 @@
 // One OMPL planner by mccd's name for it, configured as the benchmark documents.
 #include <ompl/base/Planner.h>
 
+#include <functional>
 #include <string>
 
 namespace mccd::ompl_detail {
@@ -13,8 +14,12 @@ enum class CostProbeThread { Solver, Helper, None };
 
 struct PlannerChoice {
   ompl::base::PlannerPtr planner;
-  CostProbeThread probe = CostProbeThread::Solver;
-  bool anytime = true;  ///< keeps improving until the budget ends (RRT-Connect stops at its first plan)
+  /// The planner's exact best cost (NaN/inf when none yet), for planners without the
+  /// intermediate-solution callback; read only from `probe`'s thread. Empty otherwise.
+  std::function<double()> best_cost;
+  CostProbeThread probe = CostProbeThread::None;
+  bool anytime = true;       ///< keeps improving until the budget ends (RRT-Connect stops at its first plan)
+  bool reports_graph = true; ///< getPlannerData is safe to call (see AIT* in planner_factory.cpp)
 };
 
 /// `name` is one of ompl_planner_names(); `range` > 0 sets the RRT family's edge length.
