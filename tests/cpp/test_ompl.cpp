@@ -11,8 +11,6 @@ using namespace mccd;
 
 namespace {
 
-// Two clusters in a 40 m square; each translates by 10 m along x. Far apart, so the straight
-// joint segment from start to goal is valid (checked in the test).
 // A 40 m square airspace holding the given clusters (lambda_min 0.5, delta 0.2 m, eps 0.3 m).
 SafetyProblem square_airspace(const std::vector<std::pair<Triangle, const char*>>& clusters) {
   SafetyProblem problem;
@@ -21,6 +19,8 @@ SafetyProblem square_airspace(const std::vector<std::pair<Triangle, const char*>
   return problem;
 }
 
+// Two clusters in a 40 m square; each translates by 10 m along x. Far apart, so the straight
+// joint segment from start to goal is valid (checked in the test).
 struct OpenProblem {
   SafetyProblem problem;
   std::vector<Vec2> start, goal;

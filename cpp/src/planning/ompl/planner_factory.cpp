@@ -8,6 +8,7 @@
 #include <ompl/geometric/planners/rrt/RRTstar.h>
 
 #include <memory>
+#include <utility>
 
 #include "mccd/core/errors.hpp"
 
@@ -30,6 +31,11 @@ class PRMstarWithBestCost final : public og::PRMstar {
   using og::PRMstar::PRMstar;
   double best_cost() const { return bestCost_.value(); }
 };
+
+// A planner that reports its improvements through the intermediate-solution callback.
+PlannerChoice reporting(ompl::base::PlannerPtr planner, bool anytime = true) {
+  return {std::move(planner), {}, CostProbeThread::None, anytime, true};
+}
 }  // namespace
 
 // OMPL's defaults otherwise (goal bias 0.05, rewiring factor 1.1, k-nearest, ...): the benchmark
@@ -37,16 +43,15 @@ class PRMstarWithBestCost final : public og::PRMstar {
 PlannerChoice make_planner(const std::string& name, const ompl::base::SpaceInformationPtr& si, double range) {
   // RRT*, Informed RRT* and BIT* report every improvement through OMPL's intermediate-solution
   // callback; PRM* and AIT* (OMPL 1.5) do not, so their best cost is probed.
-  if (name == "rrtstar") return {with_range<og::RRTstar>(si, range), {}, CostProbeThread::None, true, true};
-  if (name == "informed-rrtstar")
-    return {with_range<og::InformedRRTstar>(si, range), {}, CostProbeThread::None, true, true};
+  if (name == "rrtstar") return reporting(with_range<og::RRTstar>(si, range));
+  if (name == "informed-rrtstar") return reporting(with_range<og::InformedRRTstar>(si, range));
   if (name == "prmstar") {
     // PRM* finds solutions on its second thread, which also writes the best cost.
     auto planner = std::make_shared<PRMstarWithBestCost>(si);
     return {planner, [p = planner.get()] { return p->best_cost(); }, CostProbeThread::Helper, true, true};
   }
   // OMPL's BIT* defaults to k-nearest connections, which OMPL names "kBITstar".
-  if (name == "bitstar") return {std::make_shared<og::BITstar>(si, "kBITstar"), {}, CostProbeThread::None, true, true};
+  if (name == "bitstar") return reporting(std::make_shared<og::BITstar>(si, "kBITstar"));
   if (name == "aitstar") {
     // AITstar::getPlannerData (OMPL 1.5 to 2.0) keeps every vertex it reports in a function-static
     // set for the life of the process (with the search graph and the SpaceInformation behind it):
@@ -54,7 +59,7 @@ PlannerChoice make_planner(const std::string& name, const ompl::base::SpaceInfor
     auto planner = std::make_shared<og::AITstar>(si);
     return {planner, [p = planner.get()] { return p->bestCost().value(); }, CostProbeThread::Solver, true, false};
   }
-  if (name == "rrtconnect") return {with_range<og::RRTConnect>(si, range), {}, CostProbeThread::None, false, true};
+  if (name == "rrtconnect") return reporting(with_range<og::RRTConnect>(si, range), /*anytime=*/false);
   throw InvalidInputError("ompl: unknown planner '" + name + "'");
 }
 
