@@ -53,8 +53,10 @@ def generate_followers(
 
     Returns ``positions`` (count, 2) rounded to ``decimals`` places and ``in_neighbours``
     (count, 3), **1-based** UAV numbers as in scenario files (1..3 leaders, 4.. followers).
-    Deterministic for a given ``seed``. Throws InvalidInputError for bad arguments or when the
-    triangle cannot hold ``count`` followers with ``delta_max > 0``.
+    Deterministic for a given ``seed`` and numpy build (between builds the last digits of the
+    relaxation, about 1e-4 m, can differ, and with them the order of near-tied followers). Throws
+    InvalidInputError for bad arguments or when the triangle cannot hold ``count`` followers with
+    ``delta_max > 0``.
     """
     leaders = np.asarray(leaders, dtype=float)
     if leaders.shape != (3, 2) or not np.all(np.isfinite(leaders)):

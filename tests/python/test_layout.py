@@ -62,12 +62,22 @@ def test_positions_are_rounded_to_the_requested_decimals():
 
 @pytest.mark.parametrize("case", ["paper_case1", "paper_case2"])
 def test_paper_files_hold_the_generated_layout(case):
-    """The stored followers are what ``mccd generate-followers --count 15`` makes from the file's seed."""
+    """The stored followers are what ``mccd generate-followers --count 15`` makes from the file's seed,
+    up to the numpy build: the relaxation's last digits move between builds (about 1e-4 m), which
+    can swap two mirror-image followers of paper case 1's symmetric triangle in the layering order.
+    So the positions are compared as sets (within 5 mm: the packing's radius is metres), the margins
+    must agree, and the stored graph must be a valid layout."""
     scenario = mccd.load_scenario(SCENARIOS / f"{case}.toml")
     for cluster, leaders in zip(scenario.clusters, (PAPER_1, PAPER_2), strict=True):
-        positions, in_neighbours = _generated(leaders, 15, scenario.seed)
-        np.testing.assert_allclose(cluster.positions[3:], positions, atol=1e-3)
-        np.testing.assert_array_equal(cluster.in_neighbours + 1, in_neighbours)
+        positions, _ = _generated(leaders, 15, scenario.seed)
+        stored = cluster.positions[3:]
+        distance = np.linalg.norm(stored[:, None] - positions[None], axis=-1)
+        match = distance.argmin(axis=1)
+        assert sorted(match.tolist()) == list(range(15))  # a one-to-one matching
+        assert distance[np.arange(15), match].max() <= 5e-3
+        generated_margin = mccd.layout_margin(np.array(leaders), positions, EPS)
+        assert mccd.layout_margin(np.array(leaders), stored, EPS) == pytest.approx(generated_margin, abs=5e-3)
+        _check_layout(np.array(leaders), stored, cluster.in_neighbours + 1)
 
 
 @pytest.mark.parametrize("count", [1, 2, 7, 40])
