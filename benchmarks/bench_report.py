@@ -1,11 +1,11 @@
 #!/usr/bin/env python3
-"""What the report of a run costs: wall time of the figures, the interactive view and the report,
-and the size of every file they write.
+"""What the report of a run costs: wall time of the figures, the animation, the interactive view and
+the report, and the size of every file they write.
 
 Runs ``mccd.run_pipeline`` (with the report) --runs times on each case and reads the rendering
-stages from its timings (``figures``: every figure as PNG and SVG; ``interactive``: the plotly view,
-embedded and standalone; ``report``: report.html). Prints the median, the first run (it imports
-matplotlib, plotly and Jinja2) and the files of the last run; writes
+stages from its timings (``figures``: every figure as PNG and SVG; ``animation``:
+flight.gif; ``interactive``: the plotly view, embedded and standalone; ``report``: report.html).
+Prints the median, the first run (it imports matplotlib, plotly and Jinja2) and the files of the last run; writes
 benchmarks/results/bench_report.{csv,json}.
 
     python benchmarks/bench_report.py [--runs 3] [--case scenarios/paper_case1.toml ...]
@@ -23,16 +23,15 @@ from pathlib import Path
 import mccd
 from mccd.bench.files import write_csv, write_json
 from mccd.bench.machine import machine_info
-from mccd.pipeline import RENDER_STAGES
+from mccd.render import RENDER_STAGES, rendered_files
 
 ROOT = Path(__file__).resolve().parents[1]
 CASES = [ROOT / "scenarios" / "paper_case1.toml", ROOT / "scenarios" / "paper_case2.toml"]
 
 
 def _files(directory: Path) -> dict[str, int]:
-    """Every file the rendering wrote (report, view, figures) with its size in bytes."""
-    rendered = [directory / mccd.run_dir.REPORT_FILE, directory / mccd.run_dir.FLIGHT_VIEW_FILE]
-    rendered += sorted((directory / mccd.run_dir.FIGURES_DIR).iterdir())
+    """Every file the rendering wrote (report, view, animation, figures) with its size in bytes."""
+    rendered = sorted(p for p in rendered_files(directory) if p.exists())
     return {p.relative_to(directory).as_posix(): p.stat().st_size for p in rendered}
 
 

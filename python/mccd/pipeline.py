@@ -3,9 +3,10 @@
 `run_pipeline` validates the scenario, plans it, simulates the plan, certifies the plan and audits
 the simulation, and writes ``scenario.toml``, ``plan.json``, ``sim.npz`` and ``summary.json`` into
 the output directory (`mccd.run_dir`; ``scenario.toml`` and ``summary.json`` also when no plan was
-found). Then, unless ``report=False``, it renders from them the figures, the interactive view and
-``report.html`` (`_render_outputs`). It returns a `RunOutcome` with a `RunStatus` and the
-`mccd.exit_codes.ExitCode` of that status (bad input raises; the CLI maps it to ``BAD_INPUT``).
+found). Then, unless ``report=False``, it renders from them the figures, the animation (unless
+``animation=False``), the interactive view and ``report.html`` (`mccd.render`). It returns a
+`RunOutcome` with a `RunStatus` and the `mccd.exit_codes.ExitCode` of that status (bad input
+raises; the CLI maps it to ``BAD_INPUT``).
 """
 
 from __future__ import annotations
@@ -27,20 +28,8 @@ from mccd.plan_io import Plan, write_plan
 from mccd.planning import ASTAR, OMPL_PREFIX, plan, plan_result_to_plan
 from mccd.planning import Progress as PlanProgress
 from mccd.records import clean, plan_record, scenario_record, simulation_record
-from mccd.run_dir import (
-    ANIMATION_FILE,
-    FIGURE_NAMES,
-    FIGURES_DIR,
-    FLIGHT_VIEW_FILE,
-    PLAN_FILE,
-    REPORT_FILE,
-    RUN_FORMAT,
-    SCENARIO_FILE,
-    SIM_FILE,
-    SUMMARY_FILE,
-    Run,
-    scenario_text,
-)
+from mccd.render import render_run, rendered_files
+from mccd.run_dir import PLAN_FILE, RUN_FORMAT, SCENARIO_FILE, SIM_FILE, SUMMARY_FILE, Run, scenario_text
 from mccd.scenario import Scenario, load_scenario
 from mccd.simulation import DEFAULT_DECIMATION, Progress, SimOutput, save_npz, simulate
 from mccd.timing import StepTiming, step_timing
@@ -48,7 +37,6 @@ from mccd.verify import PlanVerification, verify_plan
 
 __all__ = [
     "PLAN_FILE",
-    "RENDER_STAGES",
     "RUN_FORMAT",
     "SCENARIO_FILE",
     "SIM_FILE",
@@ -57,11 +45,6 @@ __all__ = [
     "RunStatus",
     "run_pipeline",
 ]
-
-
-#: The stages of ``timings_s`` that render the run after its summary is first written; the report
-#: (written by the last of them) cannot show them.
-RENDER_STAGES = ("figures", "interactive", "report")
 
 
 class RunStatus(StrEnum):
@@ -128,12 +111,14 @@ def run_pipeline(
     cruise_speed: float | None = None,
     safety_factor: float | None = None,
     report: bool = True,
+    animation: bool = True,
     progress: Progress = True,
     plan_progress: PlanProgress | None = None,
     on_planned: Callable[[], None] | None = None,
 ) -> RunOutcome:
     """Runs check -> plan -> timing -> simulate -> verify + audit, writing the run's files into
-    ``out_dir``, then (``report``) its figures, interactive view and report.
+    ``out_dir``, then (``report``) its figures, animation (``animation``), interactive view and
+    report (`mccd.render.render_run`).
 
     ``scenario`` is a loaded Scenario or a path (``"-"``: standard input). ``progress`` is the
     simulation's (`mccd.simulation.simulate`), ``plan_progress`` the planner's callback
@@ -161,11 +146,10 @@ def run_pipeline(
                     cluster=c.index,
                 )
     out = Path(out_dir)
-    outputs = (SCENARIO_FILE, PLAN_FILE, SIM_FILE, SUMMARY_FILE, REPORT_FILE, FLIGHT_VIEW_FILE, ANIMATION_FILE)
-    figures = [f for name in FIGURE_NAMES for f in (out / FIGURES_DIR).glob(f"{name}.*")]
-    refuse_to_overwrite_inputs([*(out / f for f in outputs), *figures], [source])
+    outputs = [out / SCENARIO_FILE, *(out / f for f in (PLAN_FILE, SIM_FILE, SUMMARY_FILE)), *rendered_files(out)]
+    refuse_to_overwrite_inputs(outputs, [source])
     out.mkdir(parents=True, exist_ok=True)
-    for stale in [*(out / f for f in outputs[1:]), *figures]:  # an earlier run's file would pass for this run's
+    for stale in outputs[1:]:  # an earlier run's file would pass for this run's
         stale.unlink(missing_ok=True)
     write_text(out / SCENARIO_FILE, scenario_text(scenario))
     clock = _lap(timings, "check", clock)
@@ -178,7 +162,7 @@ def run_pipeline(
     outcome = RunOutcome(status=RunStatus.OK, scenario=scenario, out_dir=out, plan_result=result, timings=timings)
     if not result.solved:
         outcome.status = RunStatus(result.status)
-        _finish(outcome, planner, moves, cost, start, report, progress)
+        _finish(outcome, planner, moves, cost, start, animation, report, progress)
         return outcome
 
     outcome.plan = plan_result_to_plan(scenario, result, planner=planner, moves=moves, cost_kind=cost)
@@ -226,12 +210,19 @@ def run_pipeline(
         outcome.status = RunStatus.NOT_CERTIFIED
     elif not audited:
         outcome.status = RunStatus.AUDIT_FAILED
-    _finish(outcome, planner, moves, cost, start, report, progress)
+    _finish(outcome, planner, moves, cost, start, animation, report, progress)
     return outcome
 
 
 def _finish(
-    outcome: RunOutcome, planner: str, moves: int, cost: str, start: float, report: bool, progress: Progress
+    outcome: RunOutcome,
+    planner: str,
+    moves: int,
+    cost: str,
+    start: float,
+    animation: bool,
+    report: bool,
+    progress: Progress,
 ) -> None:
     """Writes the summary, renders the run from it (the report shows this first summary), then
     writes the summary again with the rendering timings. A run whose rendering fails keeps its
@@ -239,30 +230,9 @@ def _finish(
     outcome.timings["total"] = time.perf_counter() - start
     _write_summary(outcome, planner, moves, cost)
     if report:
-        _render_outputs(outcome, progress)
+        render_run(outcome.as_run(), animation=animation, progress=progress, timings=outcome.timings)
         outcome.timings["total"] = time.perf_counter() - start
         _write_summary(outcome, planner, moves, cost)
-
-
-def _render_outputs(outcome: RunOutcome, progress: Progress) -> None:
-    """The figures, the interactive view and the report of the run just written, timed as
-    `RENDER_STAGES` (matplotlib, plotly and Jinja2 are imported only here)."""
-    from mccd.interactive import flight_view, flight_view_html
-    from mccd.plots import save_figures
-    from mccd.report import write_report
-
-    run, timings = outcome.as_run(), outcome.timings
-    clock = time.perf_counter()
-    paths = save_figures(run, progress=progress)
-    clock = _lap(timings, "figures", clock)
-    view = flight_view(run)
-    write_text(run.directory / FLIGHT_VIEW_FILE, flight_view_html(run, full_html=True, view=view))
-    embedded = flight_view_html(run, full_html=False, view=view)
-    clock = _lap(timings, "interactive", clock)
-    # The animation (run_dir.ANIMATION_FILE) belongs here: the report embeds it when it exists.
-    pngs = {p.stem: p.read_bytes() for p in paths if p.suffix == ".png"}
-    write_report(run, figures=pngs, flight_view=embedded, progress=progress)
-    _lap(timings, "report", clock)
 
 
 def _lap(timings: dict[str, float], name: str, since: float) -> float:

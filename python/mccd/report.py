@@ -6,9 +6,9 @@ the animation when ``DIR/flight.gif`` exists (embedded) and the timings; nothing
 view time. A run that failed (not certified, audit failed, no plan) says so at the top, in red.
 
 The page is a Jinja2 template (``templates/report.html.j2``) with autoescaping: scenario, cluster
-and NFZ names are user text. The same run gives the same file: `rebuild_report` (``mccd report
-DIR``) writes again what ``mccd run`` wrote. Only the timings of the stages before the report are
-shown (the report cannot show how long it took itself; ``summary.json`` records that).
+and NFZ names are user text. The same run gives the same file: ``mccd report DIR``
+(`mccd.render.rerender`) writes again what ``mccd run`` wrote. Only the timings of the stages
+before the report are shown (the report cannot show how long it took itself; ``summary.json`` records that).
 """
 
 from __future__ import annotations
@@ -21,13 +21,13 @@ from pathlib import Path
 from typing import Any
 
 from mccd import __version__
-from mccd.atomic_write import refuse_to_overwrite_inputs, write_text
+from mccd.atomic_write import write_text
 from mccd.audit import AuditResult, audit
-from mccd.pipeline import RENDER_STAGES, RunStatus
+from mccd.pipeline import RunStatus
 from mccd.progress import Progress
+from mccd.render import RENDER_STAGES
 from mccd.run_dir import (
     ANIMATION_FILE,
-    FIGURE_NAMES,
     FIGURES_DIR,
     FLIGHT_VIEW_FILE,
     PLAN_FILE,
@@ -39,7 +39,7 @@ from mccd.run_dir import (
 )
 from mccd.tables import AUDIT_COLUMNS, MARGINS_COLUMNS, audit_rows, margins_rows
 
-__all__ = ["rebuild_report", "report_html", "write_report"]
+__all__ = ["report_html", "write_report"]
 
 _TEMPLATE = "report.html.j2"
 
@@ -286,25 +286,3 @@ def write_report(
     path = run.directory / REPORT_FILE
     write_text(path, report_html(run, figures=figures, flight_view=flight_view, progress=progress))
     return path
-
-
-def rebuild_report(run: Run, *, progress: Progress = True) -> list[Path]:
-    """Writes the figures, the interactive view and the report of an earlier run from its files
-    (``mccd report DIR``); returns the paths written."""
-    from mccd.interactive import flight_view, flight_view_html
-    from mccd.plots import DEFAULT_FORMATS, save_figures
-
-    directory = run.directory
-    figures = [directory / FIGURES_DIR / f"{name}.{fmt}" for name in FIGURE_NAMES for fmt in DEFAULT_FORMATS]
-    refuse_to_overwrite_inputs(
-        [directory / REPORT_FILE, directory / FLIGHT_VIEW_FILE, *figures],
-        [directory / name for name in (SCENARIO_FILE, PLAN_FILE, SIM_FILE, SUMMARY_FILE)],
-        field="directory",
-    )
-    paths = save_figures(run, progress=progress)
-    view = flight_view(run)
-    write_text(directory / FLIGHT_VIEW_FILE, flight_view_html(run, full_html=True, view=view))
-    pngs = {p.stem: p.read_bytes() for p in paths if p.suffix == ".png"}
-    embedded = flight_view_html(run, full_html=False, view=view)
-    report = write_report(run, figures=pngs, flight_view=embedded, progress=progress)
-    return [*paths, directory / FLIGHT_VIEW_FILE, report]

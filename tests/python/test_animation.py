@@ -245,8 +245,8 @@ def test_bad_settings_name_their_field(passing, tmp_path, option, value, field):
 
 def test_run_without_a_simulation_is_bad_input(passing, tmp_path, capsys):
     run = _copy(passing, tmp_path)
-    (run.directory / SIM_FILE).unlink()
-    (run.directory / PLAN_FILE).unlink()
+    for name in (SIM_FILE, PLAN_FILE, ANIMATION_FILE):  # mccd run rendered the copied animation
+        (run.directory / name).unlink()
     with pytest.raises(mccd.InvalidInputError, match="no simulation") as caught:
         write_animation(mccd.load_run(run.directory), progress=False)
     assert caught.value.code == mccd.ErrorCode.RUN_DIRECTORY

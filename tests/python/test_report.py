@@ -14,6 +14,7 @@ import pytest
 
 import mccd
 from mccd.cli import main
+from mccd.render import RENDER_STAGES
 from mccd.run_dir import FIGURE_NAMES, FIGURES_DIR, FLIGHT_VIEW_FILE, REPORT_FILE
 from scenario_helpers import tiny, tiny_failing_audit, tiny_walled, write
 
@@ -60,7 +61,9 @@ def test_mccd_run_writes_a_self_contained_report(passing):
     assert not re.search(r"<(script|img)\b[^>]*\bsrc\s*=\s*[\"']?(https?:)?//", html, flags=re.IGNORECASE)
     assert not re.search(r"<link\b[^>]*\bhref\s*=\s*[\"']?(https?:)?//", html, flags=re.IGNORECASE)
     images = re.findall(r"<img\b[^>]*\bsrc=\"([^\"]+)\"", html)
-    assert len(images) == len(FIGURE_NAMES) and all(src.startswith("data:image/png;base64,") for src in images)
+    pngs = [src for src in images if src.startswith("data:image/png;base64,")]
+    gifs = [src for src in images if src.startswith("data:image/gif;base64,")]  # the animation, rendered by the run
+    assert len(pngs) == len(FIGURE_NAMES) and len(gifs) == 1 and len(images) == len(pngs) + 1
     assert len(re.findall(r"\* plotly\.js v\d", html)) == 1  # plotly.js inline, once
     assert 'id="mccd-flight-view"' in html
     for name in FIGURE_NAMES:
@@ -70,7 +73,7 @@ def test_mccd_run_writes_a_self_contained_report(passing):
     assert view.lower().startswith("<!doctype html>") and len(re.findall(r"\* plotly\.js v\d", view)) == 1
     assert not re.search(r"<(script|img)\b[^>]*\bsrc\s*=", view, flags=re.IGNORECASE)
     summary = json.loads((passing / "summary.json").read_text())
-    assert {"figures", "interactive", "report"} <= set(summary["timings_s"])
+    assert set(RENDER_STAGES) <= set(summary["timings_s"])
     # sections, verdicts and tables of the run
     for text in ("Margins", "Waypoints", "Certification", "Simulation audit", "audit: passed", "certified"):
         assert text in html

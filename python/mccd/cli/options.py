@@ -8,6 +8,7 @@ from typing import TYPE_CHECKING, TypeAlias
 
 from mccd import _core
 from mccd.planning import ASTAR, OMPL_PREFIX
+from mccd.run_dir import ANIMATION_FILE
 from mccd.scenario import TimingMode
 from mccd.simulation import DEFAULT_DECIMATION
 
@@ -16,6 +17,7 @@ __all__ = [
     "DefaultsFormatter",
     "Subparsers",
     "add_planner_options",
+    "add_render_options",
     "add_sim_options",
     "add_timing_options",
     "command",
@@ -170,4 +172,11 @@ def add_timing_options(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="F",
         help="auto timing: largest deviation allowed, as a fraction of delta (default: scenario)",
+    )
+
+
+def add_render_options(parser: argparse.ArgumentParser) -> None:
+    """--no-animation: what run and report share (the animation is the slowest rendering stage)."""
+    parser.add_argument(
+        "--no-animation", action="store_true", help=f"skip {ANIMATION_FILE} (mccd animate DIR writes it later)"
     )

@@ -7,11 +7,28 @@ from pathlib import Path
 
 from rich.console import Console
 
-from mccd.cli.options import Subparsers, add_planner_options, add_sim_options, add_timing_options, command
+from mccd.cli.options import (
+    Subparsers,
+    add_planner_options,
+    add_render_options,
+    add_sim_options,
+    add_timing_options,
+    command,
+)
 from mccd.cli.printing import print_audit, print_summary, print_verification, sim_line, timing_line
 from mccd.cli.progress import add_progress_option, plan_progress, progress_wanted
 from mccd.pipeline import run_pipeline
-from mccd.run_dir import FIGURES_DIR, FLIGHT_VIEW_FILE, PLAN_FILE, REPORT_FILE, SCENARIO_FILE, SIM_FILE, SUMMARY_FILE
+from mccd.render import RENDER_STAGES
+from mccd.run_dir import (
+    ANIMATION_FILE,
+    FIGURES_DIR,
+    FLIGHT_VIEW_FILE,
+    PLAN_FILE,
+    REPORT_FILE,
+    SCENARIO_FILE,
+    SIM_FILE,
+    SUMMARY_FILE,
+)
 
 __all__ = ["register"]
 
@@ -32,8 +49,10 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
     parser.add_argument(
         "--no-report",
         action="store_true",
-        help=f"skip {REPORT_FILE}, {FLIGHT_VIEW_FILE} and {FIGURES_DIR}/ (mccd report DIR writes them later)",
+        help=f"skip {REPORT_FILE}, {ANIMATION_FILE}, {FLIGHT_VIEW_FILE} and {FIGURES_DIR}/ (mccd report DIR writes "
+        "them later)",
     )
+    add_render_options(parser)
     parser.set_defaults(handler=_run)
 
 
@@ -55,6 +74,7 @@ def _run(args: argparse.Namespace, console: Console) -> int:
             cruise_speed=args.cruise_speed,
             safety_factor=args.safety_factor,
             report=not args.no_report,
+            animation=not args.no_animation,
             progress=show,
             plan_progress=display,
             on_planned=display.close if display is not None else None,
@@ -95,9 +115,5 @@ def _run(args: argparse.Namespace, console: Console) -> int:
 def _print_report(timings: dict[str, float], out: Path, console: Console) -> None:
     if "report" not in timings:
         return
-    console.print(
-        f"report: figures {timings['figures']:.3f} s, interactive view {timings['interactive']:.3f} s, "
-        f"report {timings['report']:.3f} s -> {out / REPORT_FILE}",
-        markup=False,
-        soft_wrap=True,
-    )
+    stages = ", ".join(f"{stage} {timings[stage]:.3f} s" for stage in RENDER_STAGES if stage in timings)
+    console.print(f"rendered: {stages} -> {out / REPORT_FILE}", markup=False, soft_wrap=True)
