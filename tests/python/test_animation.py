@@ -404,6 +404,7 @@ _INTERRUPTED_ANIMATION = """
 import os, signal, sys, threading, time
 from pathlib import Path
 import mccd
+signal.signal(signal.SIGINT, signal.default_int_handler)  # a shell's `&` starts pytest ignoring SIGINT
 from mccd.animation import write_animation
 run, target = mccd.load_run(sys.argv[1]), Path(sys.argv[2])
 

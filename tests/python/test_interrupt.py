@@ -19,6 +19,7 @@ from scenario_helpers import SCENARIOS
 _INTERRUPTED_RUN = """
 import os, signal, sys, threading
 import mccd
+signal.signal(signal.SIGINT, signal.default_int_handler)  # a shell's `&` starts pytest ignoring SIGINT
 scenario = mccd.load_scenario(sys.argv[1])
 progress = (lambda stats: None) if sys.argv[3] == "callback" else None
 moves = int(sys.argv[4]) if sys.argv[4] != "-" else None
