@@ -7,12 +7,19 @@ APT_PACKAGES := libeigen3-dev libompl-dev doctest-dev \
 SCENARIO ?= scenarios/paper_case2.toml
 JOBS ?= 2
 
-.PHONY: run test test-cpp test-python test-no-ompl lint format stubs docs deps venv install bench clean
+READMEGIF := docs/images/paper_case2_flight.gif
+
+.PHONY: readme-gif run test test-cpp test-python test-no-ompl lint format stubs docs deps venv install bench clean
 
 run: install
 	$(VENV)/bin/mccd run $(SCENARIO) --out out/$(notdir $(basename $(SCENARIO)))
 
 test: test-cpp test-python
+
+# The README's animation: make run's flight.gif, smaller (6 fps, 8 s, 60 dpi: about 0.45 MB).
+readme-gif: SCENARIO := scenarios/paper_case2.toml
+readme-gif: run
+	$(VENV)/bin/mccd animate out/paper_case2 --out $(READMEGIF) --fps 6 --length 8 --dpi 60
 
 deps:
 	@missing=""; for p in $(APT_PACKAGES); do dpkg -s $$p >/dev/null 2>&1 || missing="$$missing $$p"; done; \

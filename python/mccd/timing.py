@@ -42,9 +42,10 @@
   search is repeated at the requested dt. When no timing within the bounds meets the target, `step_timing` raises
   ``InvalidInputError`` with code ``timing-not-found``, saying what was reached.
 
-Speed and auto durations are whole numbers of integration steps (`on_dt_grid`): the simulation is
-fourth-order accurate only when every waypoint time is on its dt grid. Fixed durations are flown
-as given.
+Speed and auto durations are rounded up to whole numbers of integration steps (`on_dt_grid`), so
+every waypoint time is a time of the audit's per-step arrays. (Accuracy does not need it: the
+simulation splits an RK4 step at a waypoint time inside it, so fixed durations off the dt grid
+are flown as accurately, and as given.)
 
 Timing does not change what ``mccd verify`` certifies: the certificate is about the geometry of
 the straight joint steps for every ``beta`` in [0, 1] (docs/safety.md#a-valid-step), whatever the time it takes.

@@ -99,6 +99,18 @@ def test_every_docs_reference_resolves():
     assert not broken, "\n".join(broken)
 
 
+def test_every_command_is_documented():
+    """Each subcommand of the CLI has a row in docs/command-line.md and a line in the README."""
+    from mccd.cli.app import COMMANDS
+
+    names = [module.__name__.rsplit(".", 1)[-1].replace("_", "-") for module in COMMANDS]
+    assert {"check", "run", "report", "animate", "export", "generate-followers"} <= set(names)
+    table = (REPO / "docs" / "command-line.md").read_text(encoding="utf-8")
+    readme = (REPO / "README.md").read_text(encoding="utf-8")
+    assert [n for n in names if f"| `mccd {n}" not in table] == []
+    assert [n for n in names if not re.search(rf"^mccd {n}\b", readme, flags=re.MULTILINE)] == []
+
+
 def test_slugs_follow_github():
     assert _slug("Theorem 1 margins") == "theorem-1-margins"
     assert _slug("Round-off and fail-closed") == "round-off-and-fail-closed"
