@@ -637,8 +637,7 @@ def figure_bytes(fig: Figure, fmt: str = "png", *, dpi: float = DEFAULT_DPI) -> 
     """The figure as a file of format ``fmt`` (`FIGURE_FORMATS`), without dates: same figure, same
     bytes. A figure with a layout engine is laid out once, and keeps that layout for every format."""
     _check_formats([fmt])
-    if fig.get_layout_engine() is not None:
-        _freeze_layout(fig)
+    _freeze_layout(fig)
     buffer = BytesIO()
     with _style():
         fig.savefig(buffer, format=fmt, dpi=dpi, metadata=_METADATA[fmt])
@@ -646,11 +645,17 @@ def figure_bytes(fig: Figure, fmt: str = "png", *, dpi: float = DEFAULT_DPI) -> 
 
 
 def _freeze_layout(fig: Figure) -> None:
-    """Lays the figure out once and keeps that layout. With a layout engine, matplotlib lays out and
-    draws the figure twice per file, and the layout of a figure saved before differs slightly."""
+    """Lays the figure out once (when it has a layout engine) and keeps that layout: with an engine,
+    matplotlib lays out and draws the figure twice per file, and the layout of a figure saved before
+    differs slightly. The engine is then removed, not set to "none": matplotlib's placeholder for
+    "none" still costs a draw per file."""
+    if fig.get_layout_engine() is None:
+        return
     with _style():
         fig.draw_without_rendering()
-    fig.set_layout_engine("none")
+    fig.set_layout_engine(None)
+    if fig.get_layout_engine() is not None:  # an rcParams default layout came back instead
+        fig.set_layout_engine("none")
 
 
 def _check_formats(formats: Sequence[str]) -> None:
