@@ -42,11 +42,8 @@ def render_run(
 ) -> list[Path]:
     """Writes the figures (PNG and SVG), the animation (``animation`` and the run has a simulation),
     the interactive view and the report of ``run`` into its directory; returns the paths written.
-    ``timings`` receives the seconds of each stage of `RENDER_STAGES` that ran."""
-    from mccd.interactive import flight_view, flight_view_html
-    from mccd.plots import save_figures
-    from mccd.report import write_report
-
+    ``timings`` receives the seconds of each stage of `RENDER_STAGES` that ran, each with the import
+    of the libraries it alone uses (matplotlib, plotly, Jinja2)."""
     stages = {} if timings is None else timings
     clock = time.perf_counter()
 
@@ -56,6 +53,8 @@ def render_run(
         stages[stage] = now - clock
         clock = now
 
+    from mccd.plots import save_figures
+
     written = save_figures(run, progress=progress)
     pngs = {p.stem: p.read_bytes() for p in written if p.suffix == ".png"}
     lap("figures")
@@ -64,11 +63,15 @@ def render_run(
 
         written.append(write_animation(run, progress=progress))
         lap("animation")
+    from mccd.interactive import flight_view, flight_view_html
+
     view = flight_view(run)
     write_text(run.directory / FLIGHT_VIEW_FILE, flight_view_html(run, full_html=True, view=view))
     embedded = flight_view_html(run, full_html=False, view=view)
     written.append(run.directory / FLIGHT_VIEW_FILE)
     lap("interactive")
+    from mccd.report import write_report
+
     written.append(write_report(run, figures=pngs, flight_view=embedded, progress=progress))
     lap("report")
     return written
