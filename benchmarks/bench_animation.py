@@ -82,13 +82,11 @@ def make_runs(directory: Path) -> dict[str, Path]:
 
 
 def render_once(run_dir: Path, target: Path) -> dict[str, float]:
-    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(ROOT / "python"), os.environ.get("PYTHONPATH", "")])}
     done = subprocess.run(
         [*_pin(), sys.executable, "-c", _RENDER, str(run_dir), str(target)],
         capture_output=True,
         text=True,
         check=True,
-        env=env,
     )
     return json.loads(done.stdout.strip().splitlines()[-1])  # type: ignore[no-any-return]
 
