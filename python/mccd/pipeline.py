@@ -15,21 +15,20 @@ import json
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
-from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
 from mccd import _core
-from mccd._core import ErrorCode, InvalidInputError, PlanStatus
+from mccd._core import ErrorCode, InvalidInputError
 from mccd.atomic_write import refuse_to_overwrite_inputs, write_text
 from mccd.audit import AuditResult, audit
-from mccd.exit_codes import ExitCode, for_plan_status
+from mccd.exit_codes import ExitCode
 from mccd.plan_io import Plan, write_plan
 from mccd.planning import ASTAR, OMPL_PREFIX, plan, plan_result_to_plan
 from mccd.planning import Progress as PlanProgress
 from mccd.records import clean, plan_record, scenario_record, simulation_record
 from mccd.render import render_run, rendered_files
-from mccd.run_dir import PLAN_FILE, RUN_FORMAT, SCENARIO_FILE, SIM_FILE, SUMMARY_FILE, Run, scenario_text
+from mccd.run_dir import PLAN_FILE, RUN_FORMAT, SCENARIO_FILE, SIM_FILE, SUMMARY_FILE, Run, RunStatus, scenario_text
 from mccd.scenario import Scenario, load_scenario
 from mccd.simulation import DEFAULT_DECIMATION, Progress, SimOutput, save_npz, simulate
 from mccd.timing import StepTiming, step_timing
@@ -45,28 +44,6 @@ __all__ = [
     "RunStatus",
     "run_pipeline",
 ]
-
-
-class RunStatus(StrEnum):
-    """How a run ended: OK, a verdict that failed, or (when no plan was found) the planner's status."""
-
-    OK = "ok"
-    NOT_CERTIFIED = "not_certified"
-    AUDIT_FAILED = "audit_failed"
-    NOT_CERTIFIED_AND_AUDIT_FAILED = "not_certified_and_audit_failed"
-    NO_SOLUTION = PlanStatus.NO_SOLUTION.value
-    TIME_LIMIT = PlanStatus.TIME_LIMIT.value
-    EXPANSION_LIMIT = PlanStatus.EXPANSION_LIMIT.value
-    MEMORY_LIMIT = PlanStatus.MEMORY_LIMIT.value
-
-    @property
-    def exit_code(self) -> ExitCode:
-        """The ``mccd run`` exit code of this status."""
-        if self == RunStatus.OK:
-            return ExitCode.OK
-        if self in (RunStatus.NOT_CERTIFIED, RunStatus.AUDIT_FAILED, RunStatus.NOT_CERTIFIED_AND_AUDIT_FAILED):
-            return ExitCode.NOT_VALID
-        return for_plan_status(self.value)
 
 
 @dataclass(eq=False)

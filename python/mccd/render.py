@@ -18,6 +18,7 @@ from mccd.run_dir import (
     FIGURES_DIR,
     FLIGHT_VIEW_FILE,
     PLAN_FILE,
+    RENDER_STAGES,
     REPORT_FILE,
     SCENARIO_FILE,
     SIM_FILE,
@@ -26,9 +27,6 @@ from mccd.run_dir import (
 )
 
 __all__ = ["RENDER_STAGES", "render_run", "rendered_files", "rerender"]
-
-#: The rendering stages, in order, as they appear in a run's timings.
-RENDER_STAGES = ("figures", "animation", "interactive", "report")
 
 
 def rendered_files(directory: Path) -> list[Path]:

@@ -23,19 +23,19 @@ from typing import Any
 from mccd import __version__
 from mccd.atomic_write import write_text
 from mccd.audit import AuditResult, audit
-from mccd.pipeline import RunStatus
 from mccd.progress import Progress
-from mccd.render import RENDER_STAGES
 from mccd.run_dir import (
     ANIMATION_FILE,
     FIGURES_DIR,
     FLIGHT_VIEW_FILE,
     PLAN_FILE,
+    RENDER_STAGES,
     REPORT_FILE,
     SCENARIO_FILE,
     SIM_FILE,
     SUMMARY_FILE,
     Run,
+    RunStatus,
 )
 from mccd.tables import AUDIT_COLUMNS, MARGINS_COLUMNS, audit_rows, margins_rows
 

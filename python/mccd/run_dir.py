@@ -11,10 +11,12 @@ from __future__ import annotations
 
 import json
 from dataclasses import dataclass
+from enum import StrEnum
 from pathlib import Path
 from typing import Any
 
-from mccd._core import ErrorCode, InvalidInputError
+from mccd._core import ErrorCode, InvalidInputError, PlanStatus
+from mccd.exit_codes import ExitCode, for_plan_status
 from mccd.plan_io import Plan, read_plan
 from mccd.scenario import Scenario, load_scenario
 from mccd.simulation import SimOutput, load_npz, plan_hash, scenario_hash
@@ -26,12 +28,14 @@ __all__ = [
     "FIGURE_NAMES",
     "FLIGHT_VIEW_FILE",
     "PLAN_FILE",
+    "RENDER_STAGES",
     "REPORT_FILE",
     "RUN_FORMAT",
     "SCENARIO_FILE",
     "SIM_FILE",
     "SUMMARY_FILE",
     "Run",
+    "RunStatus",
     "load_run",
     "scenario_text",
 ]
@@ -49,6 +53,8 @@ FLIGHT_VIEW_FILE = "flight.html"
 FIGURES_DIR = "figures"
 FIGURE_NAMES = ("paths", "positions", "deviation", "lambdas", "clearances")
 ANIMATION_FILE = "flight.gif"
+#: The rendering stages (`mccd.render`), in order, as they appear in a run's ``timings_s``.
+RENDER_STAGES = ("figures", "animation", "interactive", "report")
 
 _MAX_SUMMARY_BYTES = 16 * 1024 * 1024
 
@@ -57,6 +63,28 @@ def scenario_text(scenario: Scenario) -> str:
     """TOML of the validated scenario with every default written out; it reloads to the same
     `scenario_hash`."""
     return dumps_toml(scenario.spec.model_dump(mode="json", exclude_none=True))
+
+
+class RunStatus(StrEnum):
+    """How a run ended: OK, a verdict that failed, or (when no plan was found) the planner's status."""
+
+    OK = "ok"
+    NOT_CERTIFIED = "not_certified"
+    AUDIT_FAILED = "audit_failed"
+    NOT_CERTIFIED_AND_AUDIT_FAILED = "not_certified_and_audit_failed"
+    NO_SOLUTION = PlanStatus.NO_SOLUTION.value
+    TIME_LIMIT = PlanStatus.TIME_LIMIT.value
+    EXPANSION_LIMIT = PlanStatus.EXPANSION_LIMIT.value
+    MEMORY_LIMIT = PlanStatus.MEMORY_LIMIT.value
+
+    @property
+    def exit_code(self) -> ExitCode:
+        """The ``mccd run`` exit code of this status."""
+        if self == RunStatus.OK:
+            return ExitCode.OK
+        if self in (RunStatus.NOT_CERTIFIED, RunStatus.AUDIT_FAILED, RunStatus.NOT_CERTIFIED_AND_AUDIT_FAILED):
+            return ExitCode.NOT_VALID
+        return for_plan_status(self.value)
 
 
 @dataclass(frozen=True, eq=False)
@@ -71,7 +99,7 @@ class Run:
 
     @property
     def status(self) -> str:
-        """The run's `mccd.pipeline.RunStatus` value, as summary.json records it."""
+        """The run's `RunStatus` value, as summary.json records it."""
         return str(self.summary["status"])
 
 
