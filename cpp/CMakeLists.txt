@@ -40,6 +40,7 @@ target_compile_definitions(mccd_core PRIVATE MCCD_VERSION="${PROJECT_VERSION}")
 if(MCCD_HAVE_OMPL)
   # OMPL stays private: no OMPL type appears in a public header.
   target_sources(mccd_core PRIVATE
+    src/planning/ompl/bounded_informed_sampler.cpp
     src/planning/ompl/certified_validity.cpp
     src/planning/ompl/log_capture.cpp
     src/planning/ompl/planner_factory.cpp

@@ -4,7 +4,6 @@
 #include <ompl/base/ProblemDefinition.h>
 #include <ompl/base/ScopedState.h>
 #include <ompl/base/SpaceInformation.h>
-#include <ompl/base/objectives/PathLengthOptimizationObjective.h>
 #include <ompl/base/spaces/RealVectorStateSpace.h>
 #include <ompl/geometric/PathGeometric.h>
 #include <ompl/geometric/PathSimplifier.h>
@@ -15,6 +14,7 @@
 #include <limits>
 #include <mutex>
 
+#include "bounded_informed_sampler.hpp"
 #include "certified_validity.hpp"
 #include "leader_state.hpp"
 #include "log_capture.hpp"
@@ -158,13 +158,14 @@ PlanResult plan_ompl(const StepChecker& checker, const std::vector<Vec2>& start,
 
   // Path length in R^{6m} is the P44 cost. ||goal - start|| bounds every plan from below, so a
   // plan within the tolerance of it is provably near-optimal and the run may stop.
-  auto objective = std::make_shared<ob::PathLengthOptimizationObjective>(si);
+  RunMonitor monitor(t0, settings.time_limit_s, settings.max_memory_mb, progress, counters);
+  auto objective =
+      std::make_shared<ompl_detail::BoundedPathLengthObjective>(si, [&monitor] { return monitor.should_stop(); });
   const double lower_bound = si->distance(s.get(), g.get());
   objective->setCostThreshold(
       ob::Cost(settings.optimality_tolerance > 0 ? lower_bound * (1 + settings.optimality_tolerance) : 0.0));
   pdef->setOptimizationObjective(objective);
 
-  RunMonitor monitor(t0, settings.time_limit_s, settings.max_memory_mb, progress, counters);
   pdef->setIntermediateSolutionCallback([&monitor](const ob::Planner*, const std::vector<const ob::State*>&,
                                                    const ob::Cost cost) { monitor.record(cost.value()); });
   ompl_detail::PlannerChoice choice = ompl_detail::make_planner(settings.planner, si, settings.range);
