@@ -11,10 +11,14 @@ ending the run); how fast it does it is measured here, in fresh processes, media
 * progress stop: wall time from the callback's first False to the return of `mccd.plan`;
 * Ctrl-C: wall time from SIGINT (0.5 s into a run with a budget of days) to KeyboardInterrupt.
 
-Target (the old timed tests): overshoot and latencies <= 10 % of the limit + 0.5 s.
-Writes benchmarks/results/bench_limits.{csv,json}.
+With --sweep, only the time-limit overshoot, of every OMPL planner on every bundled scenario, seeds
+1..--runs (a run that has not returned after --guard seconds is killed and counted as hung, its
+overshoot as at least guard - limit: OMPL 1.5's informed sampler once looped for minutes).
 
-    python benchmarks/bench_limits.py [--runs 5] [--limit 1.0]
+Target (the old timed tests): overshoot and latencies <= 10 % of the limit + 0.5 s.
+Writes benchmarks/results/bench_limits.{csv,json} (bench_limits_sweep.* with --sweep).
+
+    python benchmarks/bench_limits.py [--runs 5] [--limit 1.0] [--sweep] [--guard 60]
 """
 
 from __future__ import annotations
@@ -39,14 +43,15 @@ RESULTS = ROOT / "benchmarks" / "results"
 _PROBE = """
 import json, os, signal, sys, threading, time
 import mccd
-kind, planner, scenario_path, moves, limit = sys.argv[1:6]
+kind, planner, scenario_path, moves, limit, seed = sys.argv[1:7]
+seed = None if seed == "-" else int(seed)
 scenario = mccd.load_scenario(scenario_path)
 moves = None if moves == "-" else int(moves)
 limit = float(limit)
 if kind == "time_limit":
     t0 = time.perf_counter()
-    result = mccd.plan(scenario, planner=planner, moves=moves, time_limit=limit)
-    assert result.status in ("time_limit", "no_solution"), result.status
+    result = mccd.plan(scenario, planner=planner, moves=moves, time_limit=limit, seed=seed)
+    assert seed is not None or result.status in ("time_limit", "no_solution"), result.status
     print(json.dumps(time.perf_counter() - t0 - limit))
 elif kind == "progress_stop":
     stopped = []
@@ -68,23 +73,30 @@ else:  # ctrl_c
 """
 
 
-def probe(kind: str, planner: str, scenario: str, moves: int | None, limit: float) -> float:
-    done = subprocess.run(
-        [
-            sys.executable,
-            "-c",
-            _PROBE,
-            kind,
-            planner,
-            str(SCENARIOS / f"{scenario}.toml"),
-            str(moves or "-"),
-            str(limit),
-        ],
-        capture_output=True,
-        text=True,
-        check=True,
-        timeout=120,
-    )
+def probe(
+    kind: str, planner: str, scenario: str, moves: int | None, limit: float, seed: int | None = None, guard: float = 120
+) -> float:
+    """The measurement in seconds; inf when the run had not returned after `guard` seconds (killed)."""
+    try:
+        done = subprocess.run(
+            [
+                sys.executable,
+                "-c",
+                _PROBE,
+                kind,
+                planner,
+                str(SCENARIOS / f"{scenario}.toml"),
+                str(moves or "-"),
+                str(limit),
+                str(seed or "-"),
+            ],
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=guard,
+        )
+    except subprocess.TimeoutExpired:
+        return float("inf")
     return float(json.loads(done.stdout.strip().splitlines()[-1]))
 
 
@@ -98,11 +110,61 @@ def cases() -> list[tuple[str, str, str, int | None]]:
     return out
 
 
+def sweep(runs: int, limit: float, guard: float) -> int:
+    """Time-limit overshoot per OMPL planner and bundled scenario, seeds 1..runs; 0 when all meet the target."""
+    target = 0.1 * limit + 0.5
+    planners = [p for p in mccd.available_planners() if p.startswith("ompl-")]
+    rows: list[dict[str, Any]] = []
+    for scenario in sorted(path.stem for path in SCENARIOS.glob("*.toml")):
+        for planner in planners:
+            values = [probe("time_limit", planner, scenario, None, limit, seed, guard) for seed in range(1, runs + 1)]
+            finite = [v for v in values if v != float("inf")]
+            row = {
+                "planner": planner,
+                "scenario": scenario,
+                "limit_s": limit,
+                "seeds": runs,
+                "hung": len(values) - len(finite),
+                "median_s": round(statistics.median(values), 4) if finite else None,
+                "max_s": round(max(finite), 4) if len(finite) == len(values) else None,
+                "per_seed_s": [round(v, 4) if v != float("inf") else None for v in values],
+                "target_s": round(target, 3),
+                "meets_target": len(finite) == len(values) and max(values) <= target,
+            }
+            rows.append(row)
+            shown = "HUNG" if row["max_s"] is None else f"{row['max_s']:7.3f} s"
+            print(
+                f"{scenario:<34} {planner:<22} median {row['median_s']} s  max {shown}  "
+                f"({'ok' if row['meets_target'] else 'MISSED'})",
+                flush=True,
+            )
+    overshoots = sorted(v for r in rows for v in r["per_seed_s"] if v is not None)
+    hung = sum(r["hung"] for r in rows)
+    print(
+        f"{len(overshoots) + hung} runs: overshoot median {statistics.median(overshoots):.3f} s, "
+        f"90th percentile {overshoots[int(0.9 * (len(overshoots) - 1))]:.3f} s, max {overshoots[-1]:.3f} s, "
+        f"{hung} hung (target <= {target:g} s)"
+    )
+    RESULTS.mkdir(parents=True, exist_ok=True)
+    csv_rows = [{k: v for k, v in r.items() if k != "per_seed_s"} for r in rows]
+    write_csv(RESULTS / "bench_limits_sweep.csv", list(csv_rows[0]), csv_rows)
+    meta = {"machine": machine_info(), "seeds": runs, "limit_s": limit, "guard_s": guard}
+    write_json(RESULTS / "bench_limits_sweep.json", {"meta": meta, "rows": rows}, indent=2)
+    print(f"wrote {RESULTS / 'bench_limits_sweep.csv'} and {RESULTS / 'bench_limits_sweep.json'}")
+    return 0 if all(r["meets_target"] for r in rows) else 1
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=(__doc__ or "").splitlines()[0])
     parser.add_argument("--runs", type=int, default=5, help="runs per case (median and maximum)")
     parser.add_argument("--limit", type=float, default=1.0, help="the time limit of the time-limit runs (s)")
+    parser.add_argument(
+        "--sweep", action="store_true", help="time-limit overshoot of every OMPL planner on every scenario"
+    )
+    parser.add_argument("--guard", type=float, default=60.0, help="with --sweep: seconds before a run counts as hung")
     args = parser.parse_args(argv)
+    if args.sweep:
+        return sweep(args.runs, args.limit, args.guard)
     target = 0.1 * args.limit + 0.5
     rows: list[dict[str, Any]] = []
     for kind, planner, scenario, moves in cases():
