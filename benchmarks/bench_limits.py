@@ -25,6 +25,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import statistics
 import subprocess
 import sys
@@ -97,6 +98,12 @@ def probe(
         )
     except subprocess.TimeoutExpired:
         return float("inf")
+    except subprocess.CalledProcessError as error:
+        if seed is None:
+            raise
+        # A sweep run that raised: reported (NaN), the sweep goes on.
+        print(f"  {planner} on {scenario}, seed {seed} failed: {error.stderr.strip().splitlines()[-1:]}", flush=True)
+        return float("nan")
     return float(json.loads(done.stdout.strip().splitlines()[-1]))
 
 
@@ -118,18 +125,22 @@ def sweep(runs: int, limit: float, guard: float) -> int:
     for scenario in sorted(path.stem for path in SCENARIOS.glob("*.toml")):
         for planner in planners:
             values = [probe("time_limit", planner, scenario, None, limit, seed, guard) for seed in range(1, runs + 1)]
+            failed = sum(1 for v in values if math.isnan(v))
+            hung = sum(1 for v in values if v == float("inf"))
+            values = [v for v in values if not math.isnan(v)] or [float("inf")]  # all failed: no figure
             finite = [v for v in values if v != float("inf")]
             row = {
                 "planner": planner,
                 "scenario": scenario,
                 "limit_s": limit,
                 "seeds": runs,
-                "hung": len(values) - len(finite),
+                "hung": hung,
+                "failed": failed,
                 "median_s": round(statistics.median(values), 4) if finite else None,
                 "max_s": round(max(finite), 4) if len(finite) == len(values) else None,
                 "per_seed_s": [round(v, 4) if v != float("inf") else None for v in values],
                 "target_s": round(target, 3),
-                "meets_target": len(finite) == len(values) and max(values) <= target,
+                "meets_target": not failed and len(finite) == len(values) and max(values) <= target,
             }
             rows.append(row)
             shown = "HUNG" if row["max_s"] is None else f"{row['max_s']:7.3f} s"

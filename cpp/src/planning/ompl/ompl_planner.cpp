@@ -217,7 +217,9 @@ PlanResult plan_ompl(const StepChecker& checker, const std::vector<Vec2>& start,
 
   result.stats = monitor.stats();
   result.stats.peak_memory_mb = monitor.peak_memory_mb();  // before the graph copy below
-  if (choice.reports_graph) {
+  if (choice.vertex_count) {
+    result.stats.generated = choice.vertex_count();
+  } else if (choice.reports_graph) {
     ob::PlannerData graph(si);
     choice.planner->getPlannerData(graph);
     result.stats.generated = graph.numVertices();

@@ -47,7 +47,8 @@ PlannerChoice make_planner(OmplPlanner which, const ompl::base::SpaceInformation
     case OmplPlanner::PrmStar: {
       // PRM* finds solutions on its second thread, which also writes the best cost.
       auto planner = std::make_shared<PRMstarWithBestCost>(si);
-      return {planner, [p = planner.get()] { return p->best_cost(); }, CostProbeThread::Helper, true};
+      return {planner, [p = planner.get()] { return p->best_cost(); }, CostProbeThread::Helper, true,
+              [p = planner.get()] { return static_cast<std::size_t>(p->milestoneCount()); }};
     }
     // OMPL's BIT* defaults to k-nearest connections, which OMPL names "kBITstar".
     case OmplPlanner::BitStar: return reporting(std::make_shared<og::BITstar>(si, "kBITstar"));

@@ -20,6 +20,9 @@ struct PlannerChoice {
   std::function<double()> best_cost;
   CostProbeThread probe = CostProbeThread::None;
   bool reports_graph = true;  ///< getPlannerData is safe to call (see AIT* in planner_factory.cpp)
+  /// The graph's vertex count without copying the graph (empty: getPlannerData, if reports_graph). PRM*'s
+  /// graph copy took 0.3-0.9 s after a 1 s budget on narrow_channel.
+  std::function<std::size_t()> vertex_count;
 };
 
 /// The OMPL planner `which`; `range` > 0 sets the RRT family's edge length.
