@@ -18,6 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 from mccd import _core
 from mccd._core import ErrorCode
 from mccd.atomic_write import write_text
+from mccd.file_input import read_input
 from mccd.scenario import format_path
 
 __all__ = [
@@ -180,18 +181,19 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
 
 
 def read_plan(path: str | Path) -> Plan:
-    """Reads and validates the plan file at ``path``. Throws PlanError (bad file or content)."""
+    """Reads and validates the plan file at ``path``. Throws PlanError (bad content) or InputFileError
+    (unreadable, not a regular file, too large)."""
     source = str(path)
     try:
-        if Path(path).stat().st_size > _MAX_PLAN_BYTES:
-            raise PlanError(f"{source}: file is larger than {_MAX_PLAN_BYTES} bytes")
-        text = Path(path).read_text(encoding="utf-8")
-    except (OSError, UnicodeDecodeError) as exc:
+        text = read_input(path, limit=_MAX_PLAN_BYTES).decode("utf-8")
+    except UnicodeDecodeError as exc:
         raise PlanError(f"{source}: cannot read the file: {exc}") from None
     try:
         data = json.loads(text, parse_constant=_reject_constant)
     except (json.JSONDecodeError, ValueError) as exc:
         raise PlanError(f"{source}: invalid JSON: {exc}") from None
+    except RecursionError:
+        raise PlanError(f"{source}: invalid JSON: nested too deeply") from None
     return plan_from_dict(data, source)
 
 

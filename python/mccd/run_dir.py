@@ -17,6 +17,7 @@ from typing import Any
 
 from mccd._core import ErrorCode, InvalidInputError, PlanStatus
 from mccd.exit_codes import ExitCode, for_plan_status
+from mccd.file_input import InputFileError, read_input
 from mccd.plan_io import Plan, read_plan
 from mccd.scenario import Scenario, load_scenario
 from mccd.simulation import SimOutput, load_npz, plan_hash, scenario_hash
@@ -110,14 +111,14 @@ def _error(directory: Path, message: str, field: str | None = None) -> InvalidIn
 def _read_summary(directory: Path) -> dict[str, Any]:
     path = directory / SUMMARY_FILE
     try:
-        if path.stat().st_size > _MAX_SUMMARY_BYTES:
-            raise _error(directory, f"{SUMMARY_FILE} is larger than {_MAX_SUMMARY_BYTES} bytes", SUMMARY_FILE)
-        summary = json.loads(path.read_text(encoding="utf-8"))
-    except FileNotFoundError:
-        raise _error(
-            directory, f"not a run directory (no {SUMMARY_FILE}; make one with mccd run)", SUMMARY_FILE
-        ) from None
-    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as exc:
+        summary = json.loads(read_input(path, limit=_MAX_SUMMARY_BYTES).decode("utf-8"))
+    except InputFileError as exc:
+        if not path.exists() and not path.is_symlink():
+            message = f"not a run directory (no {SUMMARY_FILE}; make one with mccd run)"
+        else:
+            message = f"cannot read {SUMMARY_FILE}: {exc.reason}"
+        raise _error(directory, message, SUMMARY_FILE) from None
+    except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
         raise _error(directory, f"cannot read {SUMMARY_FILE}: {exc}", SUMMARY_FILE) from None
     if not isinstance(summary, dict) or summary.get("format") != RUN_FORMAT:
         found = summary.get("format") if isinstance(summary, dict) else None

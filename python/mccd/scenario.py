@@ -17,7 +17,6 @@ Field paths use the file's own keys with 0-based array positions, e.g.
 from __future__ import annotations
 
 import math
-import sys
 import tomllib
 from dataclasses import dataclass
 from fractions import Fraction
@@ -29,6 +28,7 @@ from pydantic import ValidationError
 
 from mccd import _core
 from mccd._core import ErrorCode
+from mccd.file_input import InputFileError, read_input
 from mccd.scenario_schema import (
     MAX_COORDINATE,
     MAX_FOLLOWERS,
@@ -253,37 +253,15 @@ def scenario_source(path: str | Path) -> str:
     return STDIN_SOURCE if str(path) == STDIN else str(path)
 
 
-def _too_large(source: str, size: int | str) -> ScenarioError:
-    return ScenarioError(
-        source, [Issue("", ErrorCode.FILE_TOO_LARGE, f"file has {size} bytes, more than {MAX_FILE_BYTES}")]
-    )
-
-
-def _read_stdin() -> bytes:
-    """All of standard input, at most MAX_FILE_BYTES (ScenarioError beyond)."""
-    stream = sys.stdin.buffer if sys.stdin is not None else None
-    if stream is None:
-        raise ScenarioError(STDIN_SOURCE, [Issue("", ErrorCode.IO, "cannot read the file: there is no standard input")])
-    raw = stream.read(MAX_FILE_BYTES + 1)  # one byte more tells that the limit is exceeded
-    if len(raw) > MAX_FILE_BYTES:
-        raise _too_large(STDIN_SOURCE, f"more than {MAX_FILE_BYTES}")
-    return raw
-
-
 def read_scenario_data(path: str | Path) -> dict[str, Any]:
     """The parsed (not yet validated) TOML mapping of the file at ``path``; ``"-"`` (`STDIN`) reads
-    standard input, named ``<stdin>`` in messages. Throws ScenarioError."""
+    standard input, named ``<stdin>`` in messages. At most MAX_FILE_BYTES are read, and only from a
+    regular file or standard input (`mccd.file_input`). Throws ScenarioError."""
     source = scenario_source(path)
     try:
-        if str(path) == STDIN:
-            raw = _read_stdin()
-        else:
-            size = Path(path).stat().st_size
-            if size > MAX_FILE_BYTES:
-                raise _too_large(source, size)
-            raw = Path(path).read_bytes()
-    except OSError as exc:
-        raise ScenarioError(source, [Issue("", ErrorCode.IO, f"cannot read the file: {exc.strerror or exc}")]) from None
+        raw = read_input(path, limit=MAX_FILE_BYTES, source=source)
+    except InputFileError as exc:
+        raise ScenarioError(source, [Issue("", exc.code, exc.reason)]) from None
     try:
         text = raw.decode("utf-8")
     except UnicodeDecodeError as exc:
@@ -332,6 +310,8 @@ def _parse_toml(text: str, source: str) -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(source, [Issue("", ErrorCode.TOML, f"invalid TOML: {exc}")]) from None
+    except RecursionError:
+        raise ScenarioError(source, [Issue("", ErrorCode.TOML, "invalid TOML: nested too deeply")]) from None
 
 
 # --------------------------------------------------------------------------------------------

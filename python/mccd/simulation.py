@@ -26,6 +26,7 @@ from numpy.typing import ArrayLike
 from mccd import _core
 from mccd._core import ErrorCode
 from mccd.atomic_write import atomic_binary
+from mccd.file_input import InputFileError, open_input
 from mccd.plan_io import Plan
 from mccd.scenario import Scenario, TimingMode
 from mccd.scenario import controller_gains as scenario_gains
@@ -72,6 +73,11 @@ INPUT_ARRAYS: tuple[tuple[str, tuple[str, ...], str, str], ...] = (
 ARRAY_FIELDS = tuple(name for name, _axes, _kind, _doc in INPUT_ARRAYS + RECORDED_ARRAYS)
 _KINDS = {name: kind for name, _axes, kind, _doc in INPUT_ARRAYS + RECORDED_ARRAYS}
 _DTYPES: dict[str, type] = {"int": np.int64, "float": np.float64, "bool": np.bool_}
+#: Largest simulation file `load_npz` reads: the largest result a simulation may record (SimSettings'
+#: max_result_mb), with room for the inputs and the zip structure.
+MAX_SIM_FILE_BYTES = int(2 * _core.SimSettings().max_result_mb * 1024 * 1024)
+#: Every .npz (a zip archive) starts with a local file header.
+_ZIP_MAGIC = b"PK\x03\x04"
 
 
 class SimFileError(_core.InvalidInputError):
@@ -437,13 +443,20 @@ def save_npz(path: str | Path, out: SimOutput, *, compress: bool = False) -> Non
 def load_npz(path: str | Path) -> SimOutput:
     """Reads a simulation file written by `save_npz`. Raises SimFileError (bad file or content)."""
     source = str(path)
-    try:
-        with np.load(path, allow_pickle=False) as data:
-            contents = {key: data[key] for key in data.files}
-    except (OSError, ValueError, EOFError) as exc:
-        raise SimFileError(f"{source}: cannot read the simulation file: {exc}") from None
-    except Exception as exc:  # zipfile.BadZipFile and friends
-        raise SimFileError(f"{source}: not a simulation file ({type(exc).__name__}: {exc})") from None
+    with open_input(path, limit=MAX_SIM_FILE_BYTES) as handle:
+        if handle.read(len(_ZIP_MAGIC)) != _ZIP_MAGIC:
+            # np.load would read any other bytes as a pickle and blame allow_pickle.
+            raise SimFileError(f"{source}: not a simulation file (not an .npz archive)")
+        handle.seek(0)
+        try:
+            with np.load(handle, allow_pickle=False) as data:
+                contents = {key: data[key] for key in data.files}
+        except InputFileError:
+            raise
+        except OSError as exc:
+            raise SimFileError(f"{source}: cannot read the simulation file: {exc}") from None
+        except Exception as exc:  # zipfile.BadZipFile, a pickled or malformed member, and friends
+            raise SimFileError(f"{source}: not a simulation file ({type(exc).__name__}: {exc})") from None
     if "metadata" not in contents:
         raise SimFileError(f"{source}: not a simulation file (no 'metadata' record)", field="metadata")
     try:
