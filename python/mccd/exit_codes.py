@@ -21,15 +21,17 @@ class ExitCode(IntEnum):
     BAD_INPUT = 2
     NO_SOLUTION = 3
     LIMIT = 4
+    INTERRUPTED = 130
 
 
 #: What each exit code means.
 MEANING = {
     ExitCode.OK: "success",
-    ExitCode.NOT_VALID: "the plan is not certified or the simulation fails its audit (verify, run)",
+    ExitCode.NOT_VALID: "the plan is not certified or the simulation fails its audit (verify, simulate, run)",
     ExitCode.BAD_INPUT: "bad input (the message names the file and field), or a usage error",
     ExitCode.NO_SOLUTION: "no plan exists (plan, run)",
     ExitCode.LIMIT: "a planner limit was hit: time, expansions or memory (plan, run)",
+    ExitCode.INTERRUPTED: "interrupted (Ctrl-C)",
 }
 
 _BY_PLAN_STATUS = {

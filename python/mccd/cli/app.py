@@ -101,3 +101,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         if getattr(args, "json", False):
             emit_error(exc, args.command)
         return ExitCode.BAD_INPUT
+    except RecursionError:  # input nested deeper than any reader follows (a JSON or TOML bomb)
+        nested = _core.InvalidInputError("the input is nested too deeply to read", ErrorCode.INVALID_ARGUMENT)
+        _print_error(nested, args.command)
+        if getattr(args, "json", False):
+            emit_error(nested, args.command)
+        return ExitCode.BAD_INPUT
+    except KeyboardInterrupt:  # Ctrl-C: the shell's convention, 128 + SIGINT, and no traceback
+        print("interrupted", file=sys.stderr)
+        return ExitCode.INTERRUPTED
