@@ -4,6 +4,10 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 
+#include <algorithm>
+#include <cmath>
+#include <cstdint>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -15,7 +19,9 @@ namespace mccd::py_conv {
 
 namespace py = pybind11;
 using Array = py::array_t<double, py::array::c_style | py::array::forcecast>;
-using IndexArray = py::array_t<int, py::array::c_style | py::array::forcecast>;
+/// Indices arrive as int64 (numpy's default) and are range-checked into int: an int32 forcecast
+/// would wrap 2**32 + 2 to 2 silently.
+using IndexArray = py::array_t<std::int64_t, py::array::c_style | py::array::forcecast>;
 
 inline std::string shape_str(const py::array& a) {
   std::string s = "(";
@@ -29,9 +35,21 @@ inline void require_shape(bool ok, const py::array& a, const std::string& what, 
   require(ok, ErrorCode::BadShape, what + " must have shape " + expected + ", got " + shape_str(a), at(what));
 }
 
-/// (3, 2) -> Triangle.
+/// Throws InvalidInputError(NotFinite) at `what` unless every value of `a` is finite; the location
+/// is the row (`row_name`: the point of an (N, 2) array, the vertex of a triangle, the row of a matrix).
+inline void require_finite(const Array& a, const std::string& what, const char* row_name = "point") {
+  const double* p = a.data();
+  const py::ssize_t row = a.ndim() >= 2 ? a.size() / std::max<py::ssize_t>(a.shape(0), 1) : 1;
+  for (py::ssize_t i = 0; i < a.size(); ++i)
+    require(std::isfinite(p[i]), ErrorCode::NotFinite,
+            what + ": " + row_name + " " + std::to_string(i / row) + " is not finite (" + std::to_string(p[i]) + ")",
+            at(what, static_cast<int>(i / row)));
+}
+
+/// (3, 2) -> Triangle (finite).
 inline Triangle to_triangle(const Array& a, const char* what) {
   require_shape(a.ndim() == 2 && a.shape(0) == 3 && a.shape(1) == 2, a, what, "(3, 2)");
+  require_finite(a, what, "vertex");
   auto v = a.unchecked<2>();
   return {Vec2(v(0, 0), v(0, 1)), Vec2(v(1, 0), v(1, 1)), Vec2(v(2, 0), v(2, 1))};
 }
@@ -66,9 +84,11 @@ inline std::vector<std::vector<Vec2>> to_waypoint_list(const Array& a, const cha
   return out;
 }
 
-/// (N, 2) -> row-major map over the numpy buffer (no copy).
-inline Eigen::Map<const PointsRM> to_points(const Array& a, const char* what) {
+/// (N, 2) -> row-major map over the numpy buffer (no copy); finite unless `check_finite` is off
+/// (for a callee that reports a non-finite value with a better location itself).
+inline Eigen::Map<const PointsRM> to_points(const Array& a, const char* what, bool check_finite = true) {
   require_shape(a.ndim() == 2 && a.shape(1) == 2, a, what, "(N, 2)");
+  if (check_finite) require_finite(a, what);
   return Eigen::Map<const PointsRM>(a.data(), a.shape(0), 2);
 }
 
@@ -76,16 +96,25 @@ inline Eigen::Map<const PointsRM> to_points(const Array& a, const char* what) {
 inline Eigen::MatrixXi to_index_rows(const IndexArray& a, const std::string& what) {
   if (a.size() == 0) return Eigen::MatrixXi(0, 3);
   require_shape(a.ndim() == 2 && a.shape(1) == 3, a, what, "(K, 3)");
-  return Eigen::Map<const Eigen::Matrix<int, Eigen::Dynamic, 3, Eigen::RowMajor>>(a.data(), a.shape(0), 3);
+  Eigen::MatrixXi out(a.shape(0), 3);
+  const std::int64_t* p = a.data();
+  for (py::ssize_t i = 0; i < a.size(); ++i) {
+    require(p[i] >= std::numeric_limits<int>::min() && p[i] <= std::numeric_limits<int>::max(), ErrorCode::OutOfRange,
+            what + ": index " + std::to_string(p[i]) + " is out of range", at(what, static_cast<int>(i / 3)));
+    out(static_cast<Eigen::Index>(i / 3), static_cast<Eigen::Index>(i % 3)) = static_cast<int>(p[i]);
+  }
+  return out;
 }
 
 inline Vec2 to_vec2(const Array& a, const char* what) {
   require_shape(a.ndim() == 1 && a.shape(0) == 2, a, what, "(2,)");
+  require_finite(a, what, "coordinate");
   return Vec2(a.at(0), a.at(1));
 }
 
 inline Mat2 to_mat2(const Array& a, const char* what) {
   require_shape(a.ndim() == 2 && a.shape(0) == 2 && a.shape(1) == 2, a, what, "(2, 2)");
+  require_finite(a, what, "row");
   auto v = a.unchecked<2>();
   Mat2 m;
   m << v(0, 0), v(0, 1), v(1, 0), v(1, 1);

@@ -12,8 +12,8 @@ using namespace mccd;
 using py_conv::Array;
 
 namespace {
-std::vector<Vec2> to_vertex_list(const Array& a, const char* what) {
-  auto pts = py_conv::to_points(a, what);
+std::vector<Vec2> to_vertex_list(const Array& a, const char* what, bool check_finite) {
+  auto pts = py_conv::to_points(a, what, check_finite);
   std::vector<Vec2> v(static_cast<std::size_t>(pts.rows()));
   for (Eigen::Index i = 0; i < pts.rows(); ++i) v[static_cast<std::size_t>(i)] = pts.row(i).transpose();
   return v;
@@ -28,7 +28,7 @@ PointsRM to_array(const std::vector<Vec2>& v) {
 void bind_geometry(py::module_& m) {
   py::class_<ConvexPolygon>(m, "ConvexPolygon", "A convex polygon normalised to counter-clockwise order.")
       .def(py::init([](const Array& vertices, const std::string& name) {
-             return make_convex_polygon(to_vertex_list(vertices, "polygon vertices"), name);
+             return make_convex_polygon(to_vertex_list(vertices, "polygon vertices", false), name);
            }),
            py::arg("vertices"), py::arg("name") = "polygon",
            "Validates (k, 2) vertices given in either order; raises InvalidInputError when not convex, "
@@ -44,7 +44,7 @@ void bind_geometry(py::module_& m) {
   m.def(
       "convex_polygon_distance",
       [](const Array& a, const Array& b) {
-        const auto va = to_vertex_list(a, "a"), vb = to_vertex_list(b, "b");
+        const auto va = to_vertex_list(a, "a", true), vb = to_vertex_list(b, "b", true);
         require(!va.empty() && !vb.empty(), ErrorCode::BadShape, "convex_polygon_distance: empty polygon",
                 at(va.empty() ? "a" : "b"));
         return convex_polygon_distance(va.data(), static_cast<int>(va.size()), vb.data(), static_cast<int>(vb.size()));

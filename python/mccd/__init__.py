@@ -220,3 +220,22 @@ __all__ = [
     "Run",
     "load_run",
 ]
+
+
+def _guard_compiled_functions() -> None:
+    """The compiled functions re-exported above, with pybind11's argument TypeError raised as
+    InvalidInputError (`mccd._boundary`)."""
+    from mccd._boundary import guard
+
+    namespace = globals()
+    for name in __all__:
+        value = namespace.get(name)
+        if getattr(value, "__module__", None) != _core.__name__ or not callable(value):
+            continue
+        if not isinstance(value, type):  # classes stay as built: the stubs describe them (bindings/stubgen.py)
+            namespace[name] = guard(value, name)
+
+
+from mccd import _core  # noqa: E402
+
+_guard_compiled_functions()

@@ -253,7 +253,7 @@ class ClusterLayout:
     One cluster's formation: initial x-y positions and followers' in-neighbours.
     """
     name: str
-    def __init__(self, initial_positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], in_neighbours: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], name: str = '') -> None:
+    def __init__(self, initial_positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], in_neighbours: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], name: str = '') -> None:
         """
         initial_positions (N, 2) m, rows 0-2 the leaders; in_neighbours (N-3, 3), 0-based within the cluster.
         """
@@ -1143,7 +1143,7 @@ def barycentric(triangle: typing.Annotated[numpy.typing.ArrayLike, numpy.float64
     """
     Barycentric coordinates (3,) of a point in a (3, 2) triangle (P16).
     """
-def communication_weights(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], in_neighbours: typing.Annotated[numpy.typing.ArrayLike, numpy.int32], cluster_name: str = 'cluster') -> CommunicationWeights:
+def communication_weights(positions: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], in_neighbours: typing.Annotated[numpy.typing.ArrayLike, numpy.int64], cluster_name: str = 'cluster') -> CommunicationWeights:
     """
     Weights from initial positions (N, 2) (rows 0-2 leaders) and 0-based in-neighbours (N-3, 3). Raises InvalidInputError for out-of-range/self/repeated indices, followers not strictly inside their in-neighbours' triangle, or A not Hurwitz.
     """

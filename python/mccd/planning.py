@@ -24,6 +24,7 @@ from collections.abc import Callable
 from typing import Any
 
 from mccd import _core
+from mccd._boundary import integer, real
 from mccd._core import ErrorCode
 from mccd.plan_io import Plan
 from mccd.scenario import Scenario
@@ -108,6 +109,37 @@ def plan(
     clusters are planned with independence detection (exact for that additive cost) unless
     ``independence_detection`` is off; the joint cost is always planned jointly.
     """
+    if not isinstance(planner, str):
+        raise _core.InvalidInputError(
+            f"planner must be a planner name ({', '.join(available_planners())}), got {planner!r}",
+            ErrorCode.UNKNOWN_NAME,
+            field="planner",
+        )
+    # The arguments' types and 64-bit ranges here, their rules in the C++ settings' validation;
+    # max_expansions has no sentinel: None is "no limit" (the core's -1 is not an argument).
+    moves = None if moves is None else integer(moves, "moves")
+    max_expansions = None if max_expansions is None else integer(max_expansions, "max_expansions", 0)
+    seed = None if seed is None else integer(seed, "seed")
+    time_limit = None if time_limit is None else real(time_limit, "time_limit")
+    max_memory_mb = None if max_memory_mb is None else real(max_memory_mb, "max_memory_mb")
+    optimality_tolerance = None if optimality_tolerance is None else real(optimality_tolerance, "optimality_tolerance")
+    for name, flag in (
+        ("operator_decomposition", operator_decomposition),
+        ("move_cache", move_cache),
+        ("independence_detection", independence_detection),
+        ("simplify", simplify),
+    ):
+        if flag is not None and not isinstance(flag, bool):
+            raise _core.InvalidInputError(
+                f"{name} must be True or False, got {flag!r}", ErrorCode.INVALID_ARGUMENT, field=name
+            )
+    for name, text in (("cost", cost), ("heuristic", "" if heuristic is None else heuristic)):
+        if not isinstance(text, str):
+            raise _core.InvalidInputError(f"{name} must be a name, got {text!r}", ErrorCode.UNKNOWN_NAME, field=name)
+    if progress is not None and not callable(progress):
+        raise _core.InvalidInputError(
+            f"progress must be a callable, got {progress!r}", ErrorCode.INVALID_ARGUMENT, field="progress"
+        )
     ompl = ompl_planner_of(planner)
     if ompl is not None:
         if _core.CostKind(cost) != _core.CostKind.JOINT:
