@@ -1,6 +1,8 @@
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <cmath>
+#include <vector>
 
 #include "mccd/core/errors.hpp"
 #include "mccd/geometry/convex_polygon.hpp"
@@ -35,6 +37,36 @@ TEST_CASE("convex polygon validation") {
   CHECK(orient(p.vertices[0], p.vertices[1], p.vertices[2]) > 0);
   CHECK(p.lower == Vec2(0, 0));
   CHECK(p.upper == Vec2(1, 1));
+}
+
+TEST_CASE("convex polygon validation: a small polygon far from the origin has an area") {
+  // issue 12: the zero-area threshold scaled with coordinate^2 and rejected these valid NFZs.
+  const Vec2 far(5e6, 5e6);
+  const ConvexPolygon p = make_convex_polygon({far, far + Vec2(3, 0), far + Vec2(3, 3), far + Vec2(0, 3)}, "nfz");
+  CHECK(p.vertices.size() == 4);
+  const Vec2 farther(1e9, -1e9);
+  CHECK_NOTHROW(make_convex_polygon({farther, farther + Vec2(300, 0), farther + Vec2(0, 300)}, "nfz"));
+  // Still flat when it is flat relative to its own size.
+  CHECK_THROWS_AS(make_convex_polygon({far, far + Vec2(3, 0), far + Vec2(6, 1e-13)}, "nfz"), InvalidInputError);
+}
+
+TEST_CASE("convex polygon validation is linear: 100,000 vertices in well under a second") {
+  // issue 12: the pairwise edge test made a 100,000-vertex NFZ take more than 120 s.
+  constexpr int n = 100000;
+  std::vector<Vec2> circle;
+  for (int i = 0; i < n; ++i) circle.emplace_back(1000 * std::cos(2 * M_PI * i / n), 1000 * std::sin(2 * M_PI * i / n));
+  const auto start = std::chrono::steady_clock::now();
+  const ConvexPolygon p = make_convex_polygon(circle, "nfz");
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  CHECK(p.vertices.size() == static_cast<std::size_t>(n));
+  CHECK(seconds < 1.0);
+  // A large star still winds more than once, a large polygon with one dent is still refused.
+  std::vector<Vec2> star;
+  for (int i = 0; i < 2001; ++i) star.emplace_back(std::cos(i * 4 * M_PI / 2001), std::sin(i * 4 * M_PI / 2001));
+  CHECK_THROWS_WITH_AS(make_convex_polygon(star, "nfz"), doctest::Contains("self-intersecting"), InvalidInputError);
+  std::vector<Vec2> dented = circle;
+  dented[n / 2] *= 0.5;
+  CHECK_THROWS_WITH_AS(make_convex_polygon(dented, "nfz"), doctest::Contains("not convex"), InvalidInputError);
 }
 
 TEST_CASE("static convex polygon distance") {

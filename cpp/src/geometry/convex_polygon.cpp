@@ -29,20 +29,40 @@ ConvexPolygon make_convex_polygon(const std::vector<Vec2>& points, const std::st
     require((points[(i + 1) % n] - points[i]).norm() > 1e-12 * scale, ErrorCode::PolygonCoincidentVertices,
             what + ": vertices " + std::to_string(i + 1) + " and " + std::to_string((i + 1) % n + 1) + " coincide",
             at("vertices", static_cast<int>(i)));
-  // Non-adjacent edges must not meet (a bowtie has zero area and would otherwise be misreported).
-  for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t k = i + 2; k < n; ++k) {
-      if (i == 0 && k == n - 1) continue;  // adjacent through the closing edge
-      const Vec2 &a0 = points[i], &a1 = points[(i + 1) % n], &b0 = points[k], &b1 = points[(k + 1) % n];
-      require(
-          segment_segment_distance(a0, a1, b0, b1) > 1e-12 * scale, ErrorCode::PolygonSelfIntersecting,
-          what + ": is self-intersecting (edges " + std::to_string(i + 1) + " and " + std::to_string(k + 1) + " meet)",
-          at("vertices", static_cast<int>(i)));
-    }
+  // A polygon whose turns all go one way and that winds once is convex and simple, so the
+  // pairwise edge test below runs only when the turns go both ways, to tell a bowtie
+  // (self-intersecting, zero area) from a simple reflex polygon; beyond kPairwiseLimit vertices
+  // it is skipped (quadratic) and such a polygon is reported as not convex, which it is too.
+  bool left = false, right = false;
+  for (std::size_t i = 0; i < n; ++i) {
+    const Vec2& a = points[i];
+    const Vec2& b = points[(i + 1) % n];
+    const Vec2& c = points[(i + 2) % n];
+    const double turn = orient(a, b, c);
+    const double tol = 1e-12 * (b - a).norm() * (c - b).norm();
+    left = left || turn > tol;
+    right = right || turn < -tol;
+  }
+  constexpr std::size_t kPairwiseLimit = 1000;
+  if (left && right && n <= kPairwiseLimit) {
+    // Non-adjacent edges must not meet (a bowtie has zero area and would otherwise be misreported).
+    for (std::size_t i = 0; i < n; ++i)
+      for (std::size_t k = i + 2; k < n; ++k) {
+        if (i == 0 && k == n - 1) continue;  // adjacent through the closing edge
+        const Vec2 &a0 = points[i], &a1 = points[(i + 1) % n], &b0 = points[k], &b1 = points[(k + 1) % n];
+        require(segment_segment_distance(a0, a1, b0, b1) > 1e-12 * scale, ErrorCode::PolygonSelfIntersecting,
+                what + ": is self-intersecting (edges " + std::to_string(i + 1) + " and " + std::to_string(k + 1) +
+                    " meet)",
+                at("vertices", static_cast<int>(i)));
+      }
+  }
 
-  double twice_area = 0.0;
-  for (std::size_t i = 0; i < n; ++i) twice_area += cross(points[i], points[(i + 1) % n]);
-  require(std::abs(twice_area) > 1e-12 * scale * scale, ErrorCode::PolygonZeroArea, what + ": has zero area",
+  // Twice the signed area, about the first vertex: translation-invariant, so its rounding and
+  // the threshold scale with the polygon's extent, not with how far it lies from the origin.
+  double twice_area = 0.0, extent = 0.0;
+  for (std::size_t i = 1; i < n; ++i) extent = std::max(extent, (points[i] - points[0]).norm());
+  for (std::size_t i = 1; i + 1 < n; ++i) twice_area += cross(points[i] - points[0], points[i + 1] - points[0]);
+  require(std::abs(twice_area) > 1e-12 * extent * extent, ErrorCode::PolygonZeroArea, what + ": has zero area",
           at("vertices"));
 
   std::vector<Vec2> v = points;
