@@ -28,7 +28,17 @@ from mccd.planning import ASTAR, OMPL_PREFIX, plan, plan_result_to_plan
 from mccd.planning import Progress as PlanProgress
 from mccd.records import clean, plan_record, scenario_record, simulation_record
 from mccd.render import render_run, rendered_files
-from mccd.run_dir import PLAN_FILE, RUN_FORMAT, SCENARIO_FILE, SIM_FILE, SUMMARY_FILE, Run, RunStatus, scenario_text
+from mccd.run_dir import (
+    FIGURES_DIR,
+    PLAN_FILE,
+    RUN_FORMAT,
+    SCENARIO_FILE,
+    SIM_FILE,
+    SUMMARY_FILE,
+    Run,
+    RunStatus,
+    scenario_text,
+)
 from mccd.scenario import Scenario, load_scenario
 from mccd.simulation import DEFAULT_DECIMATION, Progress, SimOutput, save_npz, simulate
 from mccd.timing import StepTiming, step_timing
@@ -70,6 +80,32 @@ class RunOutcome:
     def as_run(self) -> Run:
         """The run directory this outcome wrote, as `mccd.load_run` would read it back."""
         return Run(directory=self.out_dir, scenario=self.scenario, summary=self.summary, plan=self.plan, sim=self.sim)
+
+
+def _refuse_foreign_files(out: Path, outputs: list[Path]) -> None:
+    """Raises InvalidInputError (code run-directory) when ``out`` holds anything that is not an
+    earlier run's file (which the run replaces): a mistyped --out must not mix a run into, or
+    beside, someone else's files. ``force`` skips it (the run's own files are still replaced)."""
+    if not out.is_dir():
+        return
+    known = {p.name for p in outputs if p.parent == out} | {FIGURES_DIR}
+    foreign = sorted(
+        p.name + ("/" if p.is_dir() else "")
+        for p in out.iterdir()
+        if p.name not in known and not (p.name.startswith(".") and ".tmp" in p.name)  # atomic writes' leftovers
+    )
+    figures = out / FIGURES_DIR
+    if figures.is_dir():
+        own = {p.name for p in outputs if p.parent == figures}
+        foreign += sorted(f"{FIGURES_DIR}/{p.name}" for p in figures.iterdir() if p.name not in own)
+    if foreign:
+        listed = ", ".join(foreign[:5]) + (f" and {len(foreign) - 5} more" if len(foreign) > 5 else "")
+        raise InvalidInputError(
+            f"{out}: the output directory holds files that are not an earlier run's ({listed}); "
+            "choose a new or empty directory, or use --force to write the run beside them",
+            ErrorCode.RUN_DIRECTORY,
+            field="out",
+        )
 
 
 def run_pipeline(
@@ -125,6 +161,8 @@ def run_pipeline(
     out = Path(out_dir)
     outputs = [out / SCENARIO_FILE, *(out / f for f in (PLAN_FILE, SIM_FILE, SUMMARY_FILE)), *rendered_files(out)]
     refuse_to_overwrite_inputs(outputs, [source])
+    if not force:
+        _refuse_foreign_files(out, outputs)
     out.mkdir(parents=True, exist_ok=True)
     for stale in outputs[1:]:  # an earlier run's file would pass for this run's
         stale.unlink(missing_ok=True)

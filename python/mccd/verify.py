@@ -17,7 +17,13 @@ from mccd._core import ErrorCode
 from mccd.plan_io import Plan, plan_cost
 from mccd.scenario import Scenario
 
-__all__ = ["ENDPOINT_TOLERANCE", "PlanVerification", "PlanViolation", "verify_plan"]
+__all__ = ["ENDPOINT_TOLERANCE", "PAPER_MODE_NOTE", "PlanVerification", "PlanViolation", "verify_plan"]
+
+#: What a plan that passes in paper mode is not (mccd verify says it beside such a verdict).
+PAPER_MODE_NOTE = (
+    "paper mode checks the paper's conditions at the waypoints only and is NOT a safety certificate; "
+    "use --mode certified"
+)
 
 #: Largest coordinate difference (m) between the plan's first/last waypoint and the scenario's start/goal.
 ENDPOINT_TOLERANCE = 1e-9

@@ -145,7 +145,8 @@ def add_sim_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--force",
         action="store_true",
-        help="simulate even if Theorem 3 finds a cluster unstable or dt is too large for RK4",
+        help="simulate even if Theorem 3 finds a cluster unstable, dt is too large for RK4 or the plan is not "
+        "certified (simulate); write into an output directory that holds other files (run)",
     )
 
 

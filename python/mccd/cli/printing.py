@@ -7,12 +7,13 @@ import sys
 from rich.console import Console
 from rich.table import Table
 
+from mccd._core import CheckMode
 from mccd.audit import AuditCheckKind, AuditResult
 from mccd.scenario import Scenario
 from mccd.simulation import SimOutput
 from mccd.tables import AUDIT_COLUMNS, MARGINS_COLUMNS, audit_rows, margins_rows
 from mccd.timing import StepTiming, TimingMode
-from mccd.verify import PlanVerification
+from mccd.verify import PAPER_MODE_NOTE, PlanVerification
 
 __all__ = [
     "audit_table",
@@ -50,6 +51,14 @@ def print_summary(scenario: Scenario, console: Console) -> None:
 def print_verification(result: PlanVerification, mode: str, console: Console) -> None:
     for warning in result.warnings:
         print(f"warning: {warning}", file=sys.stderr)
+    if result.valid and mode == CheckMode.PAPER:
+        console.print(
+            f"passes the paper's conditions: {result.num_steps} step(s), cost {result.cost:.6g} (P44); "
+            f"{PAPER_MODE_NOTE}",
+            markup=False,
+            soft_wrap=True,
+        )
+        return
     if result.valid:
         console.print(f"certified: {result.num_steps} step(s), cost {result.cost:.6g} (P44), mode {mode}")
         return

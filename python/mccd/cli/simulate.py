@@ -16,6 +16,7 @@ from mccd.plan_io import read_plan
 from mccd.scenario import load_scenario
 from mccd.simulation import save_npz, simulate
 from mccd.timing import step_timing
+from mccd.verify import verify_plan
 
 __all__ = ["register"]
 
@@ -36,6 +37,21 @@ def _simulate(args: argparse.Namespace, console: Console) -> int:
     plan = read_plan(args.plan)
     if plan.scenario and plan.scenario != scenario.name:
         print(f"warning: the plan was made for scenario '{plan.scenario}', not '{scenario.name}'", file=sys.stderr)
+    # A plan that is not certified (a step unsafe, or not from start to goal) is not flown unless
+    # asked: its simulation would look like a flight of this scenario's plan.
+    verification = verify_plan(scenario, plan)
+    if not verification.valid:
+        reasons = "; ".join(v.describe() for v in verification.violations[:3])
+        more = len(verification.violations) - 3
+        reasons += f"; and {more} more" if more > 0 else ""
+        if not args.force:
+            print(
+                f"error: {args.plan}: the plan is not certified for {scenario.source} ({reasons}); "
+                "run mccd verify for the details, or use --force to simulate it anyway",
+                file=sys.stderr,
+            )
+            return ExitCode.NOT_VALID
+        print(f"warning: {args.plan}: simulating a plan that is not certified ({reasons})", file=sys.stderr)
     settings = {
         "dt": args.dt,
         "decimation": args.decimation,

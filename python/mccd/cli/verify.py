@@ -9,7 +9,7 @@ import sys
 from rich.console import Console
 
 from mccd import _core
-from mccd._core import ErrorCode
+from mccd._core import CheckMode, ErrorCode
 from mccd.audit import audit
 from mccd.cli.json_output import VERIFY_FORMAT, add_json_option, emit
 from mccd.cli.options import Subparsers, command
@@ -19,7 +19,7 @@ from mccd.plan_io import Plan, read_plan
 from mccd.records import scenario_record, simulation_record
 from mccd.scenario import Scenario, load_scenario
 from mccd.simulation import SimOutput, load_npz, plan_hash, scenario_hash
-from mccd.verify import verify_plan
+from mccd.verify import PAPER_MODE_NOTE, verify_plan
 
 __all__ = ["register"]
 
@@ -89,6 +89,9 @@ def _verify(args: argparse.Namespace, console: Console) -> int:
                 "exit_code": int(code),
                 "valid": valid,
                 "mode": args.mode,
+                # Only the certified mode certifies; paper mode's "valid" is the paper's conditions.
+                "certified": valid and args.mode == CheckMode.CERTIFIED,
+                "note": PAPER_MODE_NOTE if args.mode == CheckMode.PAPER else None,
                 "scenario": scenario_record(scenario),
                 "plan": {
                     "file": args.plan,
