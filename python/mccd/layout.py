@@ -18,6 +18,8 @@ make it, then picks each follower's three in-neighbours so that its weights are 
 
 from __future__ import annotations
 
+import math
+import sys
 from itertools import combinations
 
 import numpy as np
@@ -25,17 +27,47 @@ import numpy as np
 from mccd import _core
 from mccd._core import ErrorCode
 
-__all__ = ["generate_followers", "layout_margin"]
+__all__ = ["generate_followers", "layout_margin", "max_followers_bound"]
 
 _SEARCH_NEIGHBOURS = 10  # nearest available UAVs considered for a follower's triple
 
 
+def _points(value: object, field: str) -> np.ndarray:
+    """``value`` as a float (N, 2) array; InvalidInputError (naming ``field``) when it is none."""
+    try:
+        points = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise _core.InvalidInputError(
+            f"{field} must be an (N, 2) array of numbers: {exc}", ErrorCode.INVALID_ARGUMENT, field=field
+        ) from None
+    if points.ndim == 1 and points.size % 2 == 0:  # a flat list of coordinates
+        points = points.reshape(-1, 2)
+    if points.ndim != 2 or points.shape[1] != 2:
+        raise _core.InvalidInputError(
+            f"{field} must have shape (N, 2), got {points.shape}", ErrorCode.BAD_SHAPE, field=field
+        )
+    return points
+
+
 def layout_margin(leaders: np.ndarray, followers: np.ndarray, eps: float) -> float:
     """``delta_max`` of the layout (m), computed by ``mccd._core`` (P35)."""
-    positions = np.vstack([np.asarray(leaders, float), np.asarray(followers, float).reshape(-1, 2)])
+    positions = np.vstack([_points(leaders, "leaders"), _points(followers, "followers")])
     d_s = _core.min_pairwise_distance(positions)
     d_b = _core.min_follower_edge_distance(positions) if positions.shape[0] > 3 else np.inf
     return float(min((d_s - 2.0 * eps) / 2.0, d_b - eps))
+
+
+def max_followers_bound(leaders: np.ndarray, eps: float, min_delta_max: float = 0.0) -> int:
+    """An upper bound on the followers any layout of the triangle ``leaders`` can hold with
+    ``delta_max > min_delta_max`` (>= 0): with r = eps + min_delta_max such a layout has every
+    follower farther than r from the edges and than 2 r from every other UAV, so the followers'
+    open disks of radius r are disjoint and inside the triangle, and their total area pi r^2 per
+    follower is less than the triangle's."""
+    leaders = np.asarray(leaders, dtype=float)
+    area = abs(float(_cross(leaders[1] - leaders[0], leaders[2] - leaders[0]))) / 2.0
+    radius = eps + max(min_delta_max, 0.0)
+    ratio = area / math.pi / radius / radius
+    return max(0, math.ceil(ratio) - 1) if math.isfinite(ratio) else sys.maxsize
 
 
 def generate_followers(
@@ -48,6 +80,7 @@ def generate_followers(
     iterations: int = 2000,
     min_weight: float = 0.1,
     decimals: int = 4,
+    min_delta_max: float = 0.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """Followers for the leading triangle ``leaders`` (3, 2) (m).
 
@@ -56,9 +89,10 @@ def generate_followers(
     Deterministic for a given ``seed`` and numpy build (between builds the last digits of the
     relaxation, about 1e-4 m, can differ, and with them the order of near-tied followers). Throws
     InvalidInputError for bad arguments or when the triangle cannot hold ``count`` followers with
-    ``delta_max > 0``.
+    ``delta_max > 0``; a count above `max_followers_bound` (with ``min_delta_max``, the margin the
+    caller will need, e.g. for its lambda_min and delta) is refused before any work.
     """
-    leaders = np.asarray(leaders, dtype=float)
+    leaders = _points(leaders, "leaders")
     if leaders.shape != (3, 2) or not np.all(np.isfinite(leaders)):
         raise _core.InvalidInputError(
             f"leaders must be a finite (3, 2) array, got shape {leaders.shape}",
@@ -69,7 +103,8 @@ def generate_followers(
         raise _core.InvalidInputError(
             f"count must be a non-negative integer, got {count!r}", ErrorCode.OUT_OF_RANGE, field="count"
         )
-    if not (np.isfinite(eps) and eps > 0):
+    number = isinstance(eps, (int, float, np.floating, np.integer)) and not isinstance(eps, bool)
+    if not (number and np.isfinite(eps) and eps > 0):
         raise _core.InvalidInputError(
             f"eps must be positive and finite, got {eps!r}",
             ErrorCode.OUT_OF_RANGE,
@@ -93,6 +128,21 @@ def generate_followers(
         )
     if count == 0:
         return np.zeros((0, 2)), np.zeros((0, 3), dtype=np.int64)
+    if not (np.isfinite(min_delta_max) and min_delta_max >= 0):
+        raise _core.InvalidInputError(
+            f"min_delta_max must be finite and >= 0, got {min_delta_max!r}",
+            ErrorCode.OUT_OF_RANGE,
+            field="min_delta_max",
+        )
+    most = max_followers_bound(leaders, eps, min_delta_max)
+    if count > most:  # refused at once: the relaxation would take minutes to find out
+        need = f"delta_max >= {min_delta_max:.6g} m and " if min_delta_max > 0 else ""
+        raise _core.InvalidInputError(
+            f"the leading triangle cannot hold {count} followers with {need}eps = {eps:g}: at most {most} fit "
+            f"(each needs a disk of radius {eps + min_delta_max:.6g} m inside the triangle, disjoint from the others)",
+            ErrorCode.DELTA_MAX_NOT_POSITIVE,
+            field="count",
+        )
 
     scale = float(np.sqrt(abs(_cross(leaders[1] - leaders[0], leaders[2] - leaders[0])) / 2.0))
     rng = np.random.default_rng(seed)

@@ -63,7 +63,17 @@ def _generate(args: argparse.Namespace, console: Console) -> int:
     for index, cluster in enumerate(spec.cluster):
         if args.cluster is not None and cluster.name != args.cluster:
             continue
-        positions, in_neighbours = generate_followers(np.array(cluster.leaders.start), args.count, cluster.eps, seed)
+        # The margin Theorem 1 will ask of the layout: (delta + eps) / (delta_max + eps) <= lambda_min,
+        # with delta 0 and lambda_min 1 when the scenario leaves them to be derived.
+        lambda_min = 1.0 if cluster.lambda_min is None else cluster.lambda_min
+        needed = ((cluster.delta or 0.0) + cluster.eps) / lambda_min - cluster.eps
+        try:
+            positions, in_neighbours = generate_followers(
+                np.array(cluster.leaders.start), args.count, cluster.eps, seed, min_delta_max=max(needed, 0.0)
+            )
+        except _core.InvalidInputError as exc:
+            message = f"{source}: cluster '{cluster.name}': {exc}"
+            raise _core.InvalidInputError(message, exc.code, field="count") from None
         data["cluster"][index]["followers"] = {
             "positions": positions.tolist(),
             "in_neighbours": in_neighbours.tolist(),
