@@ -50,7 +50,7 @@ def _kind(mode: int) -> str:
     return next((name for test, name in _KINDS if test(mode)), "not a regular file")
 
 
-def _too_large(source: str, size: int | str, limit: int) -> InputFileError:
+def _too_large(source: str, size: int, limit: int) -> InputFileError:
     return InputFileError(source, f"file has {size} bytes, more than {limit}", ErrorCode.FILE_TOO_LARGE)
 
 
@@ -84,7 +84,7 @@ class _Limited(io.RawIOBase):
         data = self._raw.read(max(0, min(len(view), self._limit + 1 - end)))
         self._count = end + len(data)
         if self._count > self._limit:
-            raise _too_large(self._source, f"more than {self._limit}", self._limit)
+            raise InputFileError(self._source, f"more than {self._limit} bytes", ErrorCode.FILE_TOO_LARGE)
         view[: len(data)] = data
         return len(data)
 

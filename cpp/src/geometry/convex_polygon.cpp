@@ -19,16 +19,18 @@ ConvexPolygon make_convex_polygon(const std::vector<Vec2>& points, const std::st
           at("vertices"));
   double scale = 0.0;
   for (std::size_t i = 0; i < n; ++i) {
-    require(points[i].allFinite(), ErrorCode::NotFinite, what + ": vertex " + std::to_string(i) + " is not finite",
-            at("vertices", static_cast<int>(i)));
+    if (!points[i].allFinite())  // the message is built only on failure: this loop runs per vertex
+      require(false, ErrorCode::NotFinite, what + ": vertex " + std::to_string(i) + " is not finite",
+              at("vertices", static_cast<int>(i)));
     scale = std::max(scale, points[i].cwiseAbs().maxCoeff());
   }
   scale = std::max(scale, 1.0);
 
   for (std::size_t i = 0; i < n; ++i)
-    require((points[(i + 1) % n] - points[i]).norm() > 1e-12 * scale, ErrorCode::PolygonCoincidentVertices,
-            what + ": vertices " + std::to_string(i + 1) + " and " + std::to_string((i + 1) % n + 1) + " coincide",
-            at("vertices", static_cast<int>(i)));
+    if (!((points[(i + 1) % n] - points[i]).norm() > 1e-12 * scale))
+      require(false, ErrorCode::PolygonCoincidentVertices,
+              what + ": vertices " + std::to_string(i + 1) + " and " + std::to_string((i + 1) % n + 1) + " coincide",
+              at("vertices", static_cast<int>(i)));
   // A polygon whose turns all go one way and that winds once is convex and simple, so the
   // pairwise edge test below runs only when the turns go both ways, to tell a bowtie
   // (self-intersecting, zero area) from a simple reflex polygon; beyond kPairwiseLimit vertices
@@ -50,10 +52,11 @@ ConvexPolygon make_convex_polygon(const std::vector<Vec2>& points, const std::st
       for (std::size_t k = i + 2; k < n; ++k) {
         if (i == 0 && k == n - 1) continue;  // adjacent through the closing edge
         const Vec2 &a0 = points[i], &a1 = points[(i + 1) % n], &b0 = points[k], &b1 = points[(k + 1) % n];
-        require(segment_segment_distance(a0, a1, b0, b1) > 1e-12 * scale, ErrorCode::PolygonSelfIntersecting,
-                what + ": is self-intersecting (edges " + std::to_string(i + 1) + " and " + std::to_string(k + 1) +
-                    " meet)",
-                at("vertices", static_cast<int>(i)));
+        if (!(segment_segment_distance(a0, a1, b0, b1) > 1e-12 * scale))
+          require(false, ErrorCode::PolygonSelfIntersecting,
+                  what + ": is self-intersecting (edges " + std::to_string(i + 1) + " and " + std::to_string(k + 1) +
+                      " meet)",
+                  at("vertices", static_cast<int>(i)));
       }
   }
 
@@ -79,11 +82,13 @@ ConvexPolygon make_convex_polygon(const std::vector<Vec2>& points, const std::st
     const double tol = 1e-12 * (b - a).norm() * (c - b).norm();
     // Indices into the caller's order, which `v` may have reversed.
     const int b_index = static_cast<int>(twice_area < 0 ? n - 1 - (i + 1) % n : (i + 1) % n);
-    require(std::abs(turn) > tol, ErrorCode::PolygonCollinear,
-            what + ": vertices " + point_str(a) + ", " + point_str(b) + ", " + point_str(c) + " are collinear",
-            at("vertices", b_index));
-    require(turn > 0, ErrorCode::PolygonNotConvex, what + ": is not convex (reflex vertex at " + point_str(b) + ")",
-            at("vertices", b_index));
+    if (!(std::abs(turn) > tol))
+      require(false, ErrorCode::PolygonCollinear,
+              what + ": vertices " + point_str(a) + ", " + point_str(b) + ", " + point_str(c) + " are collinear",
+              at("vertices", b_index));
+    if (!(turn > 0))
+      require(false, ErrorCode::PolygonNotConvex, what + ": is not convex (reflex vertex at " + point_str(b) + ")",
+              at("vertices", b_index));
     winding += std::atan2(cross(b - a, c - b), (b - a).dot(c - b));
   }
   require(std::abs(winding - kTwoPi) < 1e-6, ErrorCode::PolygonSelfIntersecting,
