@@ -18,7 +18,7 @@ from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model
 from mccd import _core
 from mccd._core import ErrorCode
 from mccd.atomic_write import write_text
-from mccd.file_input import read_input
+from mccd.file_input import InputFileError, read_input
 from mccd.scenario import format_path
 
 __all__ = [
@@ -181,11 +181,13 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
 
 
 def read_plan(path: str | Path) -> Plan:
-    """Reads and validates the plan file at ``path``. Throws PlanError (bad content) or InputFileError
-    (unreadable, not a regular file, too large)."""
+    """Reads and validates the plan file at ``path``. Throws PlanError (a bad file: unreadable, not a
+    regular file, too large; or bad content)."""
     source = str(path)
     try:
         text = read_input(path, limit=_MAX_PLAN_BYTES).decode("utf-8")
+    except InputFileError as exc:
+        raise PlanError(str(exc)) from None
     except UnicodeDecodeError as exc:
         raise PlanError(f"{source}: cannot read the file: {exc}") from None
     try:

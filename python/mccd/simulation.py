@@ -443,7 +443,11 @@ def save_npz(path: str | Path, out: SimOutput, *, compress: bool = False) -> Non
 def load_npz(path: str | Path) -> SimOutput:
     """Reads a simulation file written by `save_npz`. Raises SimFileError (bad file or content)."""
     source = str(path)
-    with open_input(path, limit=MAX_SIM_FILE_BYTES) as handle:
+    try:
+        handle = open_input(path, limit=MAX_SIM_FILE_BYTES)
+    except InputFileError as exc:
+        raise SimFileError(str(exc)) from None
+    with handle:
         if handle.read(len(_ZIP_MAGIC)) != _ZIP_MAGIC:
             # np.load would read any other bytes as a pickle and blame allow_pickle.
             raise SimFileError(f"{source}: not a simulation file (not an .npz archive)")
@@ -451,8 +455,8 @@ def load_npz(path: str | Path) -> SimOutput:
         try:
             with np.load(handle, allow_pickle=False) as data:
                 contents = {key: data[key] for key in data.files}
-        except InputFileError:
-            raise
+        except InputFileError as exc:  # grew past the limit while read
+            raise SimFileError(str(exc)) from None
         except OSError as exc:
             raise SimFileError(f"{source}: cannot read the simulation file: {exc}") from None
         except Exception as exc:  # zipfile.BadZipFile, a pickled or malformed member, and friends

@@ -83,5 +83,5 @@ def test_other_functions_reject_bad_input():
         mccd.Airspace(0, np.nan, 0, 1)
     with pytest.raises(mccd.InvalidInputError, match="at least one cluster"):
         mccd.SafetyProblem(mccd.Airspace(0, 1, 0, 1), [])
-    with pytest.raises(TypeError):
+    with pytest.raises(mccd.InvalidInputError, match="wrong type"):  # pybind's TypeError before (issue 12)
         mccd.singular_values("not a matrix")
