@@ -263,6 +263,7 @@ def test_exit_code_table_is_spec_9():
         "BAD_INPUT": 2,
         "NO_SOLUTION": 3,
         "LIMIT": 4,
+        "INTERRUPTED": 130,  # Ctrl-C (issue 12)
     }
     assert [mccd.RunStatus(s).exit_code for s in ("ok", "audit_failed", "no_solution", "memory_limit")] == [0, 1, 3, 4]
 
