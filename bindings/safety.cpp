@@ -13,6 +13,7 @@ using namespace mccd;
 using py_conv::Array;
 
 void bind_safety(py::module_& m) {
+  m.attr("CERTIFIER_MAX_COORDINATE") = kCertifierMaxCoordinate;
   py_enum::bind<CheckMode>(
       m, "CheckMode",
       "How the certifier decides: 'certified' (docs/safety.md) or 'paper' (the paper's vertex-only "
@@ -82,6 +83,8 @@ void bind_safety(py::module_& m) {
   py::class_<StepCertificate>(m, "StepCertificate", "Verdict on one joint step, with every condition.")
       .def_readonly("valid", &StepCertificate::valid)
       .def_readonly("conditions", &StepCertificate::conditions)
+      .def_property_readonly("inconsistency", &certificate_inconsistency,
+                             "'' when verdict and margins agree (always, by construction), else what disagrees")
       .def_property_readonly(
           "first_violation",
           [](const StepCertificate& c) -> std::optional<ConditionResult> {

@@ -7,6 +7,7 @@ location; statuses and kinds are string enums (``result.status == "solved"``).
 """
 
 from mccd._core import (
+    CERTIFIER_MAX_COORDINATE,
     DEGENERATE_TRIANGLE_TOLERANCE,
     HAVE_OMPL,
     MOVE_COUNTS,
@@ -115,6 +116,7 @@ __all__ = [
     "OmplPlanner",
     "PlanStatus",
     # compiled core: build, geometry, deformation, safety
+    "CERTIFIER_MAX_COORDINATE",
     "DEGENERATE_TRIANGLE_TOLERANCE",
     "HAVE_OMPL",
     "MOVE_COUNTS",

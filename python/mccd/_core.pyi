@@ -9,7 +9,7 @@ import enum
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Airspace', 'CheckMode', 'ClusterLayout', 'ClusterMargins', 'ClusterSafety', 'CommunicationWeights', 'ConditionKind', 'ConditionResult', 'ControllerGains', 'ConvexPolygon', 'CostKind', 'DEGENERATE_TRIANGLE_TOLERANCE', 'DesiredTrajectory', 'Diagnosis', 'DiagnosisReason', 'ErrorCode', 'GRAVITY', 'Grid', 'HAVE_OMPL', 'HeuristicKind', 'INPUT_NAMES', 'InvalidInputError', 'MOVE_COUNTS', 'MccdError', 'NotAvailableError', 'NumericalError', 'OMPL_VERSION', 'OmplPlanner', 'OmplSettings', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerSettings', 'QUINTIC_COEFFICIENTS', 'STATE_NAMES', 'SafetyProblem', 'SimResult', 'SimSettings', 'SimSetup', 'StepCertificate', 'StepChecker', 'Theorem3Result', 'acceleration', 'affine_map', 'barycentric', 'communication_weights', 'compute_margins', 'control_inputs', 'convex_polygon_distance', 'degenerate_triangles', 'delta_from_lambda_min', 'feedback_inputs', 'feedback_linearisation_MN', 'hover_state', 'is_anytime', 'is_degenerate_triangle', 'jerk', 'lambda_min_from_delta', 'lattice_follower_count', 'lattice_layout', 'min_follower_edge_distance', 'min_pairwise_distance', 'moving_segment_clears_origin', 'path_cost', 'plan_astar', 'plan_independent_groups', 'plan_ompl', 'point_polygon_distance', 'polar_decomposition', 'quadcopter_rhs', 'quintic', 'simulate', 'singular_values', 'theorem3', 'theorem3_roots', 'thrust_axis']
+__all__: list[str] = ['Airspace', 'CERTIFIER_MAX_COORDINATE', 'CheckMode', 'ClusterLayout', 'ClusterMargins', 'ClusterSafety', 'CommunicationWeights', 'ConditionKind', 'ConditionResult', 'ControllerGains', 'ConvexPolygon', 'CostKind', 'DEGENERATE_TRIANGLE_TOLERANCE', 'DesiredTrajectory', 'Diagnosis', 'DiagnosisReason', 'ErrorCode', 'GRAVITY', 'Grid', 'HAVE_OMPL', 'HeuristicKind', 'INPUT_NAMES', 'InvalidInputError', 'MOVE_COUNTS', 'MccdError', 'NotAvailableError', 'NumericalError', 'OMPL_VERSION', 'OmplPlanner', 'OmplSettings', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerSettings', 'QUINTIC_COEFFICIENTS', 'STATE_NAMES', 'SafetyProblem', 'SimResult', 'SimSettings', 'SimSetup', 'StepCertificate', 'StepChecker', 'Theorem3Result', 'acceleration', 'affine_map', 'barycentric', 'communication_weights', 'compute_margins', 'control_inputs', 'convex_polygon_distance', 'degenerate_triangles', 'delta_from_lambda_min', 'feedback_inputs', 'feedback_linearisation_MN', 'hover_state', 'is_anytime', 'is_degenerate_triangle', 'jerk', 'lambda_min_from_delta', 'lattice_follower_count', 'lattice_layout', 'min_follower_edge_distance', 'min_pairwise_distance', 'moving_segment_clears_origin', 'path_cost', 'plan_astar', 'plan_independent_groups', 'plan_ompl', 'point_polygon_distance', 'polar_decomposition', 'quadcopter_rhs', 'quintic', 'simulate', 'singular_values', 'theorem3', 'theorem3_roots', 'thrust_axis']
 class ErrorCode(enum.StrEnum):
     """
     What rule an input broke, or what went wrong: the code of every mccd exception.
@@ -384,6 +384,11 @@ class StepCertificate:
     def first_violation(self) -> ConditionResult | None:
         """
         the violation with the smallest violation_beta, None when valid
+        """
+    @property
+    def inconsistency(self) -> str:
+        """
+        '' when verdict and margins agree (always, by construction), else what disagrees
         """
     @property
     def valid(self) -> bool:
@@ -1273,6 +1278,7 @@ def thrust_axis(phi: typing.SupportsFloat | typing.SupportsIndex, theta: typing.
     """
     k_b (3,) of 3-2-1 Euler angles (rad).
     """
+CERTIFIER_MAX_COORDINATE: float = 1000000000.0
 DEGENERATE_TRIANGLE_TOLERANCE: float = 1e-09
 GRAVITY: float = 9.81
 HAVE_OMPL: bool

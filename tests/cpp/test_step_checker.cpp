@@ -193,3 +193,62 @@ TEST_CASE("step checker rejects a bad problem") {
   CHECK_THROWS_AS(StepChecker{p}, InvalidInputError);
   CHECK_THROWS_AS(parse_enum<CheckMode>("sampled"), InvalidInputError);
 }
+
+TEST_CASE("issue 12: non-finite intermediates fail closed (tiny reference triangle, huge NFZ)") {
+  // A 1e-80 m reference triangle: Q ~ 1e80, the deformation quartic overflows (inf - inf = NaN).
+  SafetyProblem tiny = problem({Triangle{Vec2(0, 0), Vec2(1e-80, 0), Vec2(0, 1e-80)}}, {}, CheckMode::Certified);
+  const StepChecker c1(tiny);
+  const std::vector<Vec2> a{Vec2(0, 0), Vec2(1, 0), Vec2(0, 1)}, folded{Vec2(0, 0), Vec2(1, 0), Vec2(0, -1)};
+  for (int dir = 0; dir < 2; ++dir) {
+    const auto& f = dir == 0 ? a : folded;
+    const auto& t = dir == 0 ? folded : a;
+    CHECK_FALSE(c1.is_valid_step(f.data(), t.data()));
+    const StepCertificate cert = c1.certify_step(f.data(), t.data());
+    CHECK_FALSE(cert.valid);
+    CHECK(certificate_inconsistency(cert).empty());
+  }
+  // An NFZ with vertices at +-1e153 that the triangle ends inside.
+  SafetyProblem huge = problem({kUnit}, {{Vec2(-1e153, 10), Vec2(1e153, 10), Vec2(1e153, 1e153), Vec2(-1e153, 1e153)}},
+                               CheckMode::Certified);
+  huge.airspace = {-1e300, 1e300, -1e300, 1e300};
+  const StepChecker c2(huge);
+  std::vector<Vec2> b = joint({kUnit}), e = b;
+  for (Vec2& p : e) p += Vec2(0, 20);
+  CHECK_FALSE(c2.is_valid_step(b.data(), e.data()));
+  CHECK_FALSE(c2.is_valid_step(e.data(), b.data()));
+  const StepCertificate cert = c2.certify_step(b.data(), e.data());
+  CHECK_FALSE(cert.valid);
+  CHECK(certificate_inconsistency(cert).empty());
+}
+
+TEST_CASE("issue 12: NaN positions are never valid") {
+  const StepChecker c(problem({kUnit}, {{Vec2(10, 10), Vec2(12, 10), Vec2(12, 12)}}, CheckMode::Certified));
+  std::vector<Vec2> f = joint({kUnit}), t = f;
+  t[1] = Vec2(std::nan(""), 0);
+  CHECK_FALSE(c.is_valid_step(f.data(), t.data()));
+  CHECK_FALSE(c.is_valid_step(t.data(), f.data()));
+  CHECK_FALSE(c.certify_step(f.data(), t.data()).valid);
+}
+
+TEST_CASE("issue 12: a step and its reverse get the same verdict") {
+  test::Rng rng(12);
+  const StepChecker c(problem({kUnit, kUnit}, {{Vec2(3, 3), Vec2(5, 3), Vec2(5, 5)}}, CheckMode::Certified));
+  int valid = 0;
+  for (int trial = 0; trial < 400; ++trial) {
+    std::vector<Vec2> f, t;
+    // Each cluster translates rigidly (plus a small jitter), so many steps are valid.
+    const Vec2 s0(rng.uniform(-3, 3), rng.uniform(-3, 3)), s1(rng.uniform(-3, 3), rng.uniform(-3, 3));
+    const Vec2 m0(rng.uniform(-6, 6), rng.uniform(-6, 6)), m1(rng.uniform(-6, 6), rng.uniform(-6, 6));
+    for (int p = 0; p < 6; ++p) {
+      f.push_back(kUnit[p % 3] + Vec2(p < 3 ? -4 : 4, 0) + (p < 3 ? s0 : s1));
+      t.push_back(f.back() + (p < 3 ? m0 : m1) + Vec2(rng.uniform(-0.05, 0.05), rng.uniform(-0.05, 0.05)));
+    }
+    const bool fwd = c.is_valid_step(f.data(), t.data());
+    CHECK(fwd == c.is_valid_step(t.data(), f.data()));
+    const StepCertificate cf = c.certify_step(f.data(), t.data()), cb = c.certify_step(t.data(), f.data());
+    CHECK(cf.valid == cb.valid);
+    CHECK(certificate_inconsistency(cf).empty());
+    valid += fwd;
+  }
+  CHECK(valid > 10);
+}

@@ -31,70 +31,82 @@ double moving_point_first_within(const Vec2& a0, const Vec2& da, double r) {
 
 namespace {
 
-// Product of two linear polynomials u0 + u1 x and v0 + v1 x.
-Polynomial mul(double u0, double u1, double v0, double v1) {
-  Polynomial p;
-  p.degree = 2;
-  p.c = {u0 * v0, u0 * v1 + u1 * v0, u1 * v1, 0, 0};
-  return p;
+// A linearly moving scalar in the Bernstein basis of degree 1: its values at beta = 0 and 1.
+TrackedCoeffs linear(const Tracked& at0, const Tracked& at1) { return {at0, at1, {}, {}, {}}; }
+
+TrackedCoeffs sub(const TrackedCoeffs& a, const TrackedCoeffs& b, int degree) {
+  TrackedCoeffs out{};
+  for (int i = 0; i <= degree; ++i) out[i] = a[i] - b[i];
+  return out;
+}
+TrackedCoeffs add(const TrackedCoeffs& a, const TrackedCoeffs& b, int degree) {
+  TrackedCoeffs out{};
+  for (int i = 0; i <= degree; ++i) out[i] = a[i] + b[i];
+  return out;
 }
 
-Polynomial square(const Polynomial& q) {  // q of degree 2
-  Polynomial p;
-  p.degree = 4;
-  p.c = {q.c[0] * q.c[0], 2 * q.c[0] * q.c[1], q.c[1] * q.c[1] + 2 * q.c[0] * q.c[2], 2 * q.c[1] * q.c[2],
-         q.c[2] * q.c[2]};
-  return p;
-}
+const TrackedCoeffs kOnes{{{1, 1}, {1, 1}, {1, 1}, {1, 1}, {1, 1}}};
+
+// A coordinate of a vector computed as one difference of exact inputs (one rounding).
+Tracked rounded(double x) { return tracked_input(x); }
 
 }  // namespace
 
 ClearanceCertificate moving_segment_clears_origin(const Vec2& a0, const Vec2& da, const Vec2& b0, const Vec2& db,
                                                   double r, bool want_witness) {
-  // Broad phase: (1-s)a(beta) + s b(beta) is a convex combination of a0, a0+da, b0, b0+db.
-  const Vec2 a1 = a0 + da, b1 = b0 + db;
+  return moving_segment_clears_origin_ends(a0, a0 + da, b0, b0 + db, r, want_witness);
+}
+
+ClearanceCertificate moving_segment_clears_origin_ends(const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec2& b1,
+                                                       double r, bool want_witness) {
+  // Broad phase: (1-s)a(beta) + s b(beta) is a convex combination of a0, a1, b0, b1. Written so
+  // that NaN does not accept.
+  if (!(a0.allFinite() && a1.allFinite() && b0.allFinite() && b1.allFinite() && std::isfinite(r)))
+    return {false, 0.0, false, false};
   const Vec2 lo = a0.cwiseMin(a1).cwiseMin(b0).cwiseMin(b1);
   const Vec2 hi = a0.cwiseMax(a1).cwiseMax(b0).cwiseMax(b1);
   const Vec2 gap = (lo.cwiseMax(-hi)).cwiseMax(Vec2::Zero());
-  if (gap.squaredNorm() >= r * r) return {};
+  if (gap.x() >= r || gap.y() >= r || gap.squaredNorm() >= r * r) return {};
 
-  // Endpoints: |a(beta)| >= r and |b(beta)| >= r.
-  if (!want_witness) {
-    if (moving_point_min_distance(a0, da) < r || moving_point_min_distance(b0, db) < r) return {false, -1, true};
+  // Every polynomial below is built in the Bernstein basis straight from the two end positions,
+  // so beta = 1 is computed exactly as accurately as beta = 0, with a tracked error bound.
+  const Tracked r_sq = tracked_input(r) * tracked_input(r);
+  const TrackedCoeffs ax = linear(rounded(a0.x()), rounded(a1.x())), ay = linear(rounded(a0.y()), rounded(a1.y()));
+  const TrackedCoeffs bx = linear(rounded(b0.x()), rounded(b1.x())), by = linear(rounded(b0.y()), rounded(b1.y()));
+  const TrackedCoeffs r_sq_2 = {r_sq, r_sq, r_sq, {}, {}};
+
+  // Endpoints: |a(beta)|^2 - r^2 >= 0 and the same for b (quadratics).
+  SignCertificate first{true, 2.0, true, true};
+  for (const auto* p : {&ax, &bx}) {
+    const TrackedCoeffs& px = *p;
+    const TrackedCoeffs& py = p == &ax ? ay : by;
+    const TrackedCoeffs d = sub(add(bernstein_product(px, 1, px, 1), bernstein_product(py, 1, py, 1), 2), r_sq_2, 2);
+    const SignCertificate c = certify_nonnegative(to_bound(d, 2), want_witness);
+    if (!c.holds) {
+      if (!want_witness) return {false, c.witness, c.decided, c.finite};
+      if (first.holds || c.witness < first.witness) first = c;
+    }
   }
-  const double first_a = moving_point_first_within(a0, da, r);
-  const double first_b = moving_point_first_within(b0, db, r);
-  if (first_a >= 0 || first_b >= 0) {
-    const double beta = first_a < 0 ? first_b : (first_b < 0 ? first_a : std::min(first_a, first_b));
-    return {false, beta, true};
-  }
+  if (!first.holds) return {false, first.witness, first.decided, first.finite};
 
   // Interior: with e = b - a, the origin projects to t = -a.e / |e|^2 and its squared
   // perpendicular distance is cross(a, b)^2 / |e|^2. A violation needs
   // g = cross(a,b)^2 - r^2 |e|^2 < 0 together with n = -a.e >= 0 and m = |e|^2 + a.e >= 0.
-  const Vec2 e0 = b0 - a0, de = db - da;
-  // cross(a, b) = cross(a, e): linear times linear.
-  Polynomial c = mul(a0.x(), da.x(), e0.y(), de.y());
-  const Polynomial c2 = mul(a0.y(), da.y(), e0.x(), de.x());
-  for (int i = 0; i < 3; ++i) c.c[i] -= c2.c[i];
-  Polynomial len_sq = mul(e0.x(), de.x(), e0.x(), de.x());
-  const Polynomial len_sq_y = mul(e0.y(), de.y(), e0.y(), de.y());
-  Polynomial a_dot_e = mul(a0.x(), da.x(), e0.x(), de.x());
-  const Polynomial a_dot_e_y = mul(a0.y(), da.y(), e0.y(), de.y());
-  for (int i = 0; i < 3; ++i) {
-    len_sq.c[i] += len_sq_y.c[i];
-    a_dot_e.c[i] += a_dot_e_y.c[i];
+  const TrackedCoeffs ex = sub(bx, ax, 1), ey = sub(by, ay, 1);
+  const TrackedCoeffs cross = sub(bernstein_product(ax, 1, ey, 1), bernstein_product(ay, 1, ex, 1), 2);
+  const TrackedCoeffs len_sq = add(bernstein_product(ex, 1, ex, 1), bernstein_product(ey, 1, ey, 1), 2);
+  const TrackedCoeffs a_dot_e = add(bernstein_product(ax, 1, ex, 1), bernstein_product(ay, 1, ey, 1), 2);
+  const TrackedCoeffs g =
+      sub(bernstein_product(cross, 2, cross, 2),
+          bernstein_product(bernstein_product(len_sq, 2, kOnes, 2), 4, {r_sq, {}, {}, {}, {}}, 0), 4);
+  TrackedCoeffs n{}, m{};
+  for (int i = 0; i <= 2; ++i) {
+    n[i] = Tracked{0, 0} - a_dot_e[i];
+    m[i] = len_sq[i] + a_dot_e[i];
   }
-  Polynomial g = square(c);
-  for (int i = 0; i < 3; ++i) g.c[i] -= r * r * len_sq.c[i];
-  Polynomial n, m;
-  n.degree = m.degree = 2;
-  for (int i = 0; i < 3; ++i) {
-    n.c[i] = -a_dot_e.c[i];
-    m.c[i] = len_sq.c[i] + a_dot_e.c[i];
-  }
-  const SignCertificate cert = certify_nonnegative_where_both(g, n, m, want_witness);
-  return {cert.holds, cert.witness, cert.decided};
+  const SignCertificate cert =
+      certify_nonnegative_where_both(to_bound(g, 4), to_bound(n, 2), to_bound(m, 2), want_witness);
+  return {cert.holds, cert.witness, cert.decided, cert.finite};
 }
 
 }  // namespace mccd

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 namespace mccd {
 
@@ -11,12 +12,15 @@ using Coeffs = std::array<double, kMaxDegree + 1>;
 
 // Depth 40 halves [0, 1] down to ~1e-12: deeper than any physical contact matters.
 constexpr int kMaxDepth = 40;
-// A Bernstein coefficient counts as positive only above this fraction of the polynomial's scale.
+// De Casteljau subdivision rounds each level by at most u times the largest coefficient; over
+// kMaxDepth levels of a quartic that is < 2e-14 of it. This allowance covers it with room.
 constexpr double kRelTol = 1e-12;
 // Failures are located to this width in beta.
 constexpr double kWitnessResolution = 1e-9;
 // Sub-intervals visited at most; a search that needs more is reported undecided (rejected).
 constexpr int kNodeBudget = 4096;
+// Absolute error floor: products of tiny values underflow gradually (absolute error < 1e-307).
+constexpr double kUnderflowFloor = 1e-290;
 
 constexpr double kBinom[kMaxDegree + 1][kMaxDegree + 1] = {
     {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
@@ -37,21 +41,29 @@ void split(const Coeffs& b, int degree, Coeffs& left, Coeffs& right) {
   }
 }
 
-// Bernstein bound on a sub-interval: p >= min coefficient. The end coefficients are exact values,
-// so they only need to be >= 0 (a contact exactly at a waypoint is allowed); the inner ones must
-// clear the round-off tolerance.
+// Bernstein bound on a sub-interval: p >= min coefficient, trusted only above the error bound.
+// Written so that NaN fails: a coefficient not proven > tol means "not certified".
 bool certified_nonnegative(const Coeffs& b, int degree, double tol) {
-  if (b[0] < 0 || b[degree] < 0) return false;
-  for (int i = 1; i < degree; ++i)
-    if (b[i] < tol) return false;
+  for (int i = 0; i <= degree; ++i)
+    if (!(b[i] > tol)) return false;
   return true;
 }
 
+// Every coefficient proven negative (so the polynomial is < 0 on the sub-interval).
 bool all_below(const Coeffs& b, int degree, double tol) {
   for (int i = 0; i <= degree; ++i)
-    if (b[i] >= -tol) return false;
+    if (!(b[i] < -tol)) return false;
   return true;
 }
+
+bool all_finite(const BernsteinBound& p) {
+  if (!std::isfinite(p.err)) return false;
+  for (int i = 0; i <= p.degree; ++i)
+    if (!std::isfinite(p.b[i])) return false;
+  return true;
+}
+
+double tolerance_of(const BernsteinBound& p) { return p.err + kRelTol * scale_of(p.b, p.degree); }
 
 struct Piece {
   int dg;
@@ -77,10 +89,10 @@ struct Search {
 
   bool done() const { return proven_left || budget < 0 || (!want_witness && (proven_right <= 1.0 || undecided >= 0)); }
 
+  // Proven failure at an interval end: g proven < 0 while the gates are proven >= 0.
   bool failing(const Coeffs& g, const Coeffs& n, const Coeffs& m, int i) const {
-    // Bernstein end coefficients are exact values of the polynomial at the interval ends.
     const int ig = i == 0 ? 0 : pc.dg, in = i == 0 ? 0 : pc.dn, im = i == 0 ? 0 : pc.dm;
-    return g[ig] < 0 && (!pc.gated || (n[in] >= 0 && m[im] >= 0));
+    return g[ig] < -pc.tol_g && (!pc.gated || (n[in] >= pc.tol_n && m[im] >= pc.tol_m));
   }
 
   void visit(const Coeffs& g, const Coeffs& n, const Coeffs& m, double lo, double hi, int depth) {
@@ -112,14 +124,55 @@ struct Search {
   }
 
   SignCertificate result() const {
-    if (proven_left) return {false, left_witness, true};
-    if (proven_right <= 1.0) return {false, proven_right, true};
-    if (undecided >= 0 || budget < 0) return {false, undecided >= 0 ? undecided : 0.5, false};
-    return {true, -1, true};
+    if (proven_left) return {false, left_witness, true, true};
+    if (proven_right <= 1.0) return {false, proven_right, true, true};
+    if (undecided >= 0 || budget < 0) return {false, undecided >= 0 ? undecided : 0.5, false, true};
+    return {true, -1, true, true};
   }
 };
 
+constexpr SignCertificate kNotFinite{false, 0.0, false, false};
+
+BernsteinBound exact_bound(const Polynomial& p) {
+  BernsteinBound b;
+  b.b = to_bernstein(p);
+  b.degree = p.degree;
+  return b;
+}
+
 }  // namespace
+
+double rounding_error_bound(double mag) {
+  constexpr double u = std::numeric_limits<double>::epsilon() / 2;
+  constexpr double gamma = kErrorDepth * u / (1 - kErrorDepth * u);
+  // mag is itself rounded (a tracked +/* expression of non-negative terms): widen by (1 + gamma)^2.
+  const double e = gamma * (1 + 2.5 * gamma) * mag + kUnderflowFloor;
+  return std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
+}
+
+TrackedCoeffs bernstein_product(const TrackedCoeffs& p, int dp, const TrackedCoeffs& q, int dq) {
+  TrackedCoeffs out{};
+  const int n = dp + dq;
+  for (int k = 0; k <= n; ++k) {
+    Tracked s{0, 0};
+    for (int i = std::max(0, k - dq); i <= std::min(k, dp); ++i)
+      s = s + (kBinom[dp][i] * kBinom[dq][k - i]) * (p[i] * q[k - i]);
+    out[k] = {s.v / kBinom[n][k], s.mag / kBinom[n][k]};
+  }
+  return out;
+}
+
+BernsteinBound to_bound(const TrackedCoeffs& t, int degree) {
+  BernsteinBound b;
+  b.degree = degree;
+  double mag = 0;
+  for (int i = 0; i <= degree; ++i) {
+    b.b[i] = t[i].v;
+    mag = std::max(mag, t[i].mag);
+  }
+  b.err = rounding_error_bound(mag);
+  return b;
+}
 
 double Polynomial::operator()(double x) const {
   double v = 0;
@@ -138,30 +191,33 @@ Coeffs to_bernstein(const Polynomial& p) {
   return b;
 }
 
-SignCertificate certify_nonnegative(const Polynomial& p, bool want_witness) {
-  const Coeffs b = to_bernstein(p);
-  const Piece pc{p.degree, kRelTol * scale_of(b, p.degree), false, 0, 0, 0, 0};
+SignCertificate certify_nonnegative(const BernsteinBound& p, bool want_witness) {
+  if (!all_finite(p)) return kNotFinite;
+  const Piece pc{p.degree, tolerance_of(p), false, 0, 0, 0, 0};
   Search search{pc};
   search.want_witness = want_witness;
   const Coeffs none{};
-  search.visit(b, none, none, 0.0, 1.0, 0);
+  search.visit(p.b, none, none, 0.0, 1.0, 0);
+  return search.result();
+}
+
+SignCertificate certify_nonnegative(const Polynomial& p, bool want_witness) {
+  return certify_nonnegative(exact_bound(p), want_witness);
+}
+
+SignCertificate certify_nonnegative_where_both(const BernsteinBound& g, const BernsteinBound& n,
+                                               const BernsteinBound& m, bool want_witness) {
+  if (!all_finite(g) || !all_finite(n) || !all_finite(m)) return kNotFinite;
+  const Piece pc{g.degree, tolerance_of(g), true, n.degree, m.degree, tolerance_of(n), tolerance_of(m)};
+  Search search{pc};
+  search.want_witness = want_witness;
+  search.visit(g.b, n.b, m.b, 0.0, 1.0, 0);
   return search.result();
 }
 
 SignCertificate certify_nonnegative_where_both(const Polynomial& g, const Polynomial& n, const Polynomial& m,
                                                bool want_witness) {
-  const Coeffs bg = to_bernstein(g), bn = to_bernstein(n), bm = to_bernstein(m);
-  const Piece pc{g.degree,
-                 kRelTol * scale_of(bg, g.degree),
-                 true,
-                 n.degree,
-                 m.degree,
-                 kRelTol * scale_of(bn, n.degree),
-                 kRelTol * scale_of(bm, m.degree)};
-  Search search{pc};
-  search.want_witness = want_witness;
-  search.visit(bg, bn, bm, 0.0, 1.0, 0);
-  return search.result();
+  return certify_nonnegative_where_both(exact_bound(g), exact_bound(n), exact_bound(m), want_witness);
 }
 
 }  // namespace mccd

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <string>
 
 #include "mccd/core/errors.hpp"
 #include "mccd/deformation/affine_map.hpp"
@@ -26,9 +27,33 @@ void swept_box(const Vec2* from3, const Vec2* to3, Vec2& lo, Vec2& hi) {
   }
 }
 
-double box_gap_sq(const Vec2& lo1, const Vec2& hi1, const Vec2& lo2, const Vec2& hi2) {
+// True when the boxes are proven at least r apart (false for any non-finite corner).
+bool boxes_apart(const Vec2& lo1, const Vec2& hi1, const Vec2& lo2, const Vec2& hi2, double r) {
+  if (!(lo1.allFinite() && hi1.allFinite() && lo2.allFinite() && hi2.allFinite())) return false;
   const Vec2 gap = (lo2 - hi1).cwiseMax(lo1 - hi2).cwiseMax(Vec2::Zero());
-  return gap.squaredNorm();
+  // A gap proven >= r on one axis needs no squaring (which could overflow).
+  return gap.x() >= r || gap.y() >= r || gap.squaredNorm() >= r * r;
+}
+
+// Lexicographic order of two point lists: true when b < a. Steps are certified in the order
+// where from <= to, so a step and its reverse get the same verdict (docs/safety.md#direction).
+bool precedes(const Vec2* b, const Vec2* a, int n) {
+  for (int i = 0; i < n; ++i)
+    for (int d = 0; d < 2; ++d)
+      if (b[i][d] != a[i][d]) return b[i][d] < a[i][d];
+  return false;
+}
+
+// The Jacobian of a configuration with its error magnitudes: D = edges (one rounding each), Q = D D0^-1.
+std::array<Tracked, 4> tracked_jacobian(const Vec2* p3, const Mat2& D0_inv) {
+  Tracked D[2][2];
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 2; ++c) D[r][c] = tracked_input(p3[c + 1][r] - p3[0][r]);
+  std::array<Tracked, 4> Q;
+  for (int r = 0; r < 2; ++r)
+    for (int c = 0; c < 2; ++c)
+      Q[2 * r + c] = D[r][0] * tracked_input(D0_inv(0, c)) + D[r][1] * tracked_input(D0_inv(1, c));
+  return Q;
 }
 
 Mat2 jacobian(const Vec2* p3, const Mat2& D0_inv) {
@@ -90,11 +115,11 @@ struct Failure {
 bool moving_pairs_clear(const Vec2* pa0, const Vec2* pa1, int na, const Vec2* pb0, const Vec2* pb1, int nb, double r,
                         bool exhaustive, Failure& fail) {
   for (int i = 0; i < na; ++i) {
-    const Vec2 ui = pa1[i] - pa0[i];
     for (int k = 0; k < nb; ++k) {
       const int k2 = (k + 1) % nb;
-      const ClearanceCertificate c = moving_segment_clears_origin(
-          pb0[k] - pa0[i], (pb1[k] - pb0[k]) - ui, pb0[k2] - pa0[i], (pb1[k2] - pb0[k2]) - ui, r, exhaustive);
+      // Both ends in the vertex's frame, each from its own configuration (one rounding each).
+      const ClearanceCertificate c = moving_segment_clears_origin_ends(
+          pb0[k] - pa0[i], pb1[k] - pa1[i], pb0[k2] - pa0[i], pb1[k2] - pa1[i], r, exhaustive);
       if (!c.holds) {
         fail.add(c.witness, c.decided);
         if (!exhaustive) return false;
@@ -121,8 +146,9 @@ bool moving_polygons_clear(const Vec2* pa0, const Vec2* pa1, int na, const Vec2*
 
 // First beta at which a linearly moving point leaves the airspace, or -1.
 double airspace_exit(const Airspace& box, const Vec2& p0, const Vec2& p1) {
-  if (box.clearance(p0) < 0) return 0.0;
+  if (!(box.clearance(p0) >= 0)) return 0.0;  // NaN: not inside
   if (box.clearance(p1) >= 0) return -1.0;
+  if (!std::isfinite(box.clearance(p1))) return 1.0;
   // p0 inside, p1 outside: the first wall crossing.
   double beta = 1.0;
   const Vec2 u = p1 - p0;
@@ -133,7 +159,7 @@ double airspace_exit(const Airspace& box, const Vec2& p0, const Vec2& p1) {
   }
   // Step just past the wall so the witness is outside.
   while (beta < 1.0 && box.clearance(p0 + beta * u) >= 0) beta = std::min(1.0, beta + 1e-12);
-  return beta;
+  return std::isfinite(beta) ? beta : 1.0;
 }
 
 }  // namespace
@@ -169,40 +195,68 @@ bool StepChecker::airspace_ok(const Vec2* from3, const Vec2* to3, double* witnes
 }
 
 bool StepChecker::deformation_ok(int j, const Vec2* from3, const Vec2* to3, double* witness, bool* decided) const {
+  if (precedes(to3, from3, 3)) {  // canonical direction; map the witness back
+    const bool ok = deformation_ok(j, to3, from3, witness, decided);
+    if (!ok && witness != nullptr) *witness = 1.0 - *witness;
+    return ok;
+  }
   const ClusterData& cd = clusters_[static_cast<std::size_t>(j)];
-  const Mat2 Q0 = jacobian(from3, cd.D0_inv);
-  const Mat2 Q1 = jacobian(to3, cd.D0_inv);
   if (decided != nullptr) *decided = true;
   auto fail = [&](double beta) {
     if (witness != nullptr) *witness = beta;
     return false;
   };
   if (problem_.mode == CheckMode::Paper) {
-    if (Q0.determinant() <= 0 || singular_values(Q0)[0] < cd.c) return fail(0.0);
-    if (Q1.determinant() <= 0 || singular_values(Q1)[0] < cd.c) return fail(1.0);
+    const Mat2 Q0 = jacobian(from3, cd.D0_inv);
+    const Mat2 Q1 = jacobian(to3, cd.D0_inv);
+    if (!(Q0.determinant() > 0) || !(singular_values(Q0)[0] >= cd.c)) return fail(0.0);
+    if (!(Q1.determinant() > 0) || !(singular_values(Q1)[0] >= cd.c)) return fail(1.0);
     return true;
   }
+  auto undecided = [&](const SignCertificate& c) {
+    if (decided != nullptr) *decided = c.decided;
+    return fail(c.witness);
+  };
   // lambda1 >= c for all beta iff s = ||Q||_F^2 >= 2c^2 and det^2 - c^2 s + c^4 >= 0
-  // (docs/safety.md#deformation-bound); then det Q never vanishes, so det Q > 0 throughout iff det Q(0) > 0.
-  const double d0 = Q0.determinant();
-  if (d0 <= 0) return fail(0.0);
-  const Mat2 E = Q1 - Q0;
-  const double s0 = Q0.squaredNorm(), s1 = 2 * Q0.cwiseProduct(E).sum(), s2 = E.squaredNorm();
-  const double beta_s = s2 > 0 ? std::clamp(-s1 / (2 * s2), 0.0, 1.0) : 0.0;
-  if (s0 + beta_s * (s1 + beta_s * s2) < 2 * cd.c_sq) return fail(beta_s);
-  const double d1 = Q0(0, 0) * E(1, 1) + E(0, 0) * Q0(1, 1) - Q0(0, 1) * E(1, 0) - E(0, 1) * Q0(1, 0);
-  const double d2 = E.determinant();
-  Polynomial p;
-  p.degree = 4;
-  p.c = {d0 * d0 - cd.c_sq * s0 + cd.c_sq * cd.c_sq, 2 * d0 * d1 - cd.c_sq * s1, d1 * d1 + 2 * d0 * d2 - cd.c_sq * s2,
-         2 * d1 * d2, d2 * d2};
-  const SignCertificate cert = certify_nonnegative(p, witness != nullptr);
-  if (cert.holds) return true;
-  if (decided != nullptr) *decided = cert.decided;
-  return fail(cert.witness);
+  // (docs/safety.md#deformation-bound); then det Q never vanishes, so det Q > 0 throughout iff
+  // det Q(0) > 0. Every polynomial is in the Bernstein basis built from Q at the two ends, with
+  // a tracked rounding bound: both ends are computed alike, and nothing is accepted within it.
+  const std::array<Tracked, 4> Q0 = tracked_jacobian(from3, cd.D0_inv), Q1 = tracked_jacobian(to3, cd.D0_inv);
+  TrackedCoeffs q[4];
+  for (int e = 0; e < 4; ++e) q[e] = {Q0[e], Q1[e], {}, {}, {}};
+  const Tracked c = tracked_input(cd.c);
+  const Tracked c_sq = c * c;
+  TrackedCoeffs det{}, s{};
+  const TrackedCoeffs d_main = bernstein_product(q[0], 1, q[3], 1), d_anti = bernstein_product(q[1], 1, q[2], 1);
+  for (int e = 0; e < 4; ++e) {
+    const TrackedCoeffs sq = bernstein_product(q[e], 1, q[e], 1);
+    for (int i = 0; i <= 2; ++i) s[i] = s[i] + sq[i];
+  }
+  for (int i = 0; i <= 2; ++i) det[i] = d_main[i] - d_anti[i];
+  const BernsteinBound det0 = to_bound({det[0], {}, {}, {}, {}}, 0);
+  if (!std::isfinite(det0.b[0]) || !std::isfinite(det0.err)) return undecided({false, 0.0, false, false});
+  if (det0.b[0] < -det0.err) return fail(0.0);  // starts mirrored
+  TrackedCoeffs s_gap{};
+  for (int i = 0; i <= 2; ++i) s_gap[i] = s[i] - 2.0 * c_sq;
+  const SignCertificate cs = certify_nonnegative(to_bound(s_gap, 2), witness != nullptr);
+  if (!cs.holds) return undecided(cs);
+  const TrackedCoeffs det_sq = bernstein_product(det, 2, det, 2);
+  const TrackedCoeffs s4 = bernstein_product(s, 2, {c_sq, c_sq, c_sq, {}, {}}, 2);
+  TrackedCoeffs quartic{};
+  for (int i = 0; i <= 4; ++i) quartic[i] = det_sq[i] - s4[i] + c_sq * c_sq;
+  const SignCertificate cert = certify_nonnegative(to_bound(quartic, 4), witness != nullptr);
+  if (!cert.holds) return undecided(cert);
+  // lambda1 >= c > 0 is proven, so det Q(0) is bounded away from 0; its sign must still be proven.
+  if (!(det0.b[0] > det0.err)) return undecided({false, 0.0, false, true});
+  return true;
 }
 
 bool StepChecker::nfz_ok(int j, int nfz, const Vec2* from3, const Vec2* to3, double* witness, bool* decided) const {
+  if (precedes(to3, from3, 3)) {  // canonical direction; map the witness back
+    const bool ok = nfz_ok(j, nfz, to3, from3, witness, decided);
+    if (!ok && witness != nullptr) *witness = 1.0 - *witness;
+    return ok;
+  }
   const ClusterData& cd = clusters_[static_cast<std::size_t>(j)];
   const ConvexPolygon& poly = problem_.nfzs[static_cast<std::size_t>(nfz)];
   const int k = static_cast<int>(poly.vertices.size());
@@ -223,7 +277,7 @@ bool StepChecker::nfz_ok(int j, int nfz, const Vec2* from3, const Vec2* to3, dou
   const double r = cd.nfz_clearance;
   Vec2 lo, hi;
   swept_box(from3, to3, lo, hi);
-  if (box_gap_sq(lo, hi, poly.lower, poly.upper) >= r * r) return true;
+  if (boxes_apart(lo, hi, poly.lower, poly.upper, r)) return true;
   Failure fail;
   moving_polygons_clear(from3, to3, 3, q, q, k, r, witness != nullptr, fail);
   return fail.report(witness, decided);
@@ -231,6 +285,12 @@ bool StepChecker::nfz_ok(int j, int nfz, const Vec2* from3, const Vec2* to3, dou
 
 bool StepChecker::pair_ok(int j1, int j2, const Vec2* from1, const Vec2* to1, const Vec2* from2, const Vec2* to2,
                           double* witness, bool* decided) const {
+  // Canonical direction over both clusters' points; map the witness back.
+  if (precedes(to1, from1, 3) || (!precedes(from1, to1, 3) && precedes(to2, from2, 3))) {
+    const bool ok = pair_ok(j1, j2, to1, from1, to2, from2, witness, decided);
+    if (!ok && witness != nullptr) *witness = 1.0 - *witness;
+    return ok;
+  }
   const double r = pair_clearance(j1, j2);
   if (decided != nullptr) *decided = true;
   if (problem_.mode == CheckMode::Paper) {
@@ -243,7 +303,7 @@ bool StepChecker::pair_ok(int j1, int j2, const Vec2* from1, const Vec2* to1, co
       bool ok = true;
       for (int l = 0; l < 3 && ok; ++l) {
         ok = !in_closed_triangle(b[l], ta) && !in_closed_triangle(a[l], tb);
-        for (int l2 = 0; l2 < 3 && ok; ++l2) ok = (a[l] - b[l2]).norm() >= r;
+        for (int l2 = 0; l2 < 3 && ok; ++l2) ok = (a[l] - b[l2]).norm() >= r;  // NaN: not ok
       }
       if (!ok) {
         if (witness != nullptr) *witness = w;
@@ -255,7 +315,7 @@ bool StepChecker::pair_ok(int j1, int j2, const Vec2* from1, const Vec2* to1, co
   Vec2 lo1, hi1, lo2, hi2;
   swept_box(from1, to1, lo1, hi1);
   swept_box(from2, to2, lo2, hi2);
-  if (box_gap_sq(lo1, hi1, lo2, hi2) >= r * r) return true;
+  if (boxes_apart(lo1, hi1, lo2, hi2, r)) return true;
   Failure fail;
   moving_polygons_clear(from1, to1, 3, from2, to2, 3, r, witness != nullptr, fail);
   return fail.report(witness, decided);
@@ -312,8 +372,20 @@ ConditionResult StepChecker::certify_condition(ConditionKind kind, int j, int ot
   if (!r.satisfied) {
     r.violation_beta = witness;
     r.decided = decided;
+    if (!decided) r.description += " (undecided: not proven within the rounding error bound)";
   }
   fill_margins(r, from, to);
+  // Verdict and margins must agree, failing closed: a condition proven satisfied whose margin
+  // search still finds a negative (or non-finite) slack is not trusted; a rejected condition's
+  // lower bound is at most 0 (true for a violation, and still a lower bound when undecided).
+  if (r.satisfied && !(r.margin >= 0 && std::isfinite(r.margin) && std::isfinite(r.margin_lower))) {
+    r.satisfied = false;
+    r.decided = false;
+    r.violation_beta = std::clamp(r.beta_at_min, 0.0, 1.0);
+    r.description += " (undecided: the margin search found slack < 0)";
+  }
+  if (!r.satisfied && !(r.margin_lower <= 0)) r.margin_lower = 0.0;
+  if (r.satisfied && r.margin_lower > r.margin) r.margin_lower = r.margin;
   return r;
 }
 
@@ -401,8 +473,23 @@ void StepChecker::fill_margins(ConditionResult& r, const Vec2* from, const Vec2*
 }
 
 StepCertificate StepChecker::certify_step(const Vec2* from, const Vec2* to) const {
-  StepCertificate cert;
   const int m = num_clusters();
+  if (precedes(to, from, 3 * m)) {  // canonical direction: certify the reverse step, map beta back
+    StepCertificate cert = certify_step(to, from);
+    for (ConditionResult& c : cert.conditions) {
+      c.beta_at_min = 1.0 - c.beta_at_min;
+      if (!c.satisfied) c.violation_beta = 1.0 - c.violation_beta;
+    }
+    cert.first_violation = -1;
+    for (std::size_t i = 0; i < cert.conditions.size(); ++i) {
+      const ConditionResult& c = cert.conditions[i];
+      if (!c.satisfied &&
+          (cert.first_violation < 0 || c.violation_beta < cert.conditions[cert.first_violation].violation_beta))
+        cert.first_violation = static_cast<int>(i);
+    }
+    return cert;
+  }
+  StepCertificate cert;
   for (int j = 0; j < m; ++j) {
     cert.conditions.push_back(certify_condition(ConditionKind::Airspace, j, -1, from, to));
     cert.conditions.push_back(certify_condition(ConditionKind::Deformation, j, -1, from, to));
@@ -421,6 +508,29 @@ StepCertificate StepChecker::certify_step(const Vec2* from, const Vec2* to) cons
       cert.first_violation = static_cast<int>(i);
   }
   return cert;
+}
+
+}  // namespace mccd
+
+namespace mccd {
+
+std::string certificate_inconsistency(const StepCertificate& cert) {
+  bool all_satisfied = true;
+  for (const ConditionResult& c : cert.conditions) {
+    all_satisfied = all_satisfied && c.satisfied;
+    if (c.satisfied) {
+      if (!c.decided) return c.description + ": satisfied but marked undecided";
+      if (!(c.margin >= 0) || !std::isfinite(c.margin))
+        return c.description + ": satisfied with margin " + fmt(c.margin);
+      if (!(c.margin_lower <= c.margin)) return c.description + ": margin_lower above margin";
+    } else if (!(c.margin_lower <= 0)) {
+      return c.description + ": violated with margin_lower " + fmt(c.margin_lower) + " > 0";
+    }
+  }
+  if (cert.valid != all_satisfied)
+    return "valid = " + std::string(cert.valid ? "true" : "false") + " disagrees with the conditions";
+  if (cert.valid != (cert.first_violation < 0)) return "first_violation disagrees with valid";
+  return {};
 }
 
 }  // namespace mccd

@@ -14,6 +14,7 @@ struct ClearanceCertificate {
   bool holds = true;    ///< proven: distance(origin, segment(beta)) >= r for every beta in [0, 1]
   double witness = -1;  ///< when !holds: a beta where the distance is < r (or is not proven >= r)
   bool decided = true;  ///< false: grazing within round-off, rejected to stay sound
+  bool finite = true;   ///< false: an input or intermediate was not finite (undecided, rejected)
 };
 
 /// Certifies that the moving segment stays at distance >= r (r > 0) from the origin for all
@@ -24,6 +25,13 @@ struct ClearanceCertificate {
 /// With want_witness = false only the verdict is computed (same verdict, less work on failures).
 ClearanceCertificate moving_segment_clears_origin(const Vec2& a0, const Vec2& da, const Vec2& b0, const Vec2& db,
                                                   double r, bool want_witness = true);
+
+/// The same test from the end positions a(0) = a0, a(1) = a1, b(0) = b0, b(1) = b1. The
+/// polynomials are built in the Bernstein basis from these values with a tracked rounding bound
+/// (docs/safety.md#round-off-and-fail-closed), so both ends are exactly as accurate; this is the
+/// form the step checker uses, each end computed from its own configuration.
+ClearanceCertificate moving_segment_clears_origin_ends(const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec2& b1,
+                                                       double r, bool want_witness = true);
 
 /// Smallest distance from the origin to a(beta) = a0 + beta da over beta in [0, 1], and its beta.
 double moving_point_min_distance(const Vec2& a0, const Vec2& da, double* beta_at_min = nullptr);

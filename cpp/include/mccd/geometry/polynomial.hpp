@@ -18,23 +18,64 @@ struct Polynomial {
 /// Bernstein coefficients of p on [0, 1] (same degree).
 std::array<double, kMaxDegree + 1> to_bernstein(const Polynomial& p);
 
+/// A computed value with the magnitude that bounds its rounding error: `mag` is the same
+/// expression evaluated on the inputs' absolute values with every - turned into +. For an
+/// expression of +, -, * and divisions by exact constants with at most kErrorDepth roundings on
+/// any path, |v - exact| <= rounding_error_bound(mag) (the standard gamma_k bound).
+struct Tracked {
+  double v = 0;
+  double mag = 0;
+};
+inline Tracked tracked_input(double x) { return {x, x < 0 ? -x : x}; }
+inline Tracked operator+(Tracked a, Tracked b) { return {a.v + b.v, a.mag + b.mag}; }
+inline Tracked operator-(Tracked a, Tracked b) { return {a.v - b.v, a.mag + b.mag}; }
+inline Tracked operator*(Tracked a, Tracked b) { return {a.v * b.v, a.mag * b.mag}; }
+inline Tracked operator*(double k, Tracked a) { return {k * a.v, (k < 0 ? -k : k) * a.mag}; }
+
+/// Roundings allowed on any path of a tracked expression (the deepest in mccd is ~20).
+constexpr int kErrorDepth = 24;
+/// gamma_kErrorDepth * mag, widened for the rounding of mag itself, plus an absolute floor that
+/// covers gradual underflow. Non-finite mag gives +inf (nothing is then proven).
+double rounding_error_bound(double mag);
+
+using TrackedCoeffs = std::array<Tracked, kMaxDegree + 1>;
+
+/// Bernstein coefficients of the product of two polynomials given by Bernstein coefficients of
+/// degrees dp and dq (dp + dq <= kMaxDegree). Exact formula, tracked rounding.
+TrackedCoeffs bernstein_product(const TrackedCoeffs& p, int dp, const TrackedCoeffs& q, int dq);
+
+/// Bernstein coefficients on [0, 1] with one bound on the rounding error of all of them.
+struct BernsteinBound {
+  std::array<double, kMaxDegree + 1> b{};
+  int degree = 0;
+  double err = 0;  ///< |b[k] - exact b[k]| <= err for every k
+};
+BernsteinBound to_bound(const TrackedCoeffs& t, int degree);
+
 /// Outcome of a certified sign test.
 struct SignCertificate {
   bool holds = false;   ///< true: the property is proven for every x in [0, 1]
   double witness = -1;  ///< when !holds: an x where it fails (or, if undecided, is not proven)
   bool decided = true;  ///< false when subdivision reached its depth limit (grazing contact)
+  bool finite = true;   ///< false: a coefficient or its error bound was not finite (undecided)
 };
 
 /// Certifies p(x) >= 0 for all x in [0, 1]. Bernstein coefficients bound p from both sides on
-/// each sub-interval; a coefficient is trusted only if it clears a relative tolerance, so
-/// round-off can reject a grazing case but never accept a violation. The witness of a failure is
-/// the left-most sub-interval end found with p < 0, located to 1e-9; with want_witness = false
-/// the search stops at the first failure found (the verdict is the same, faster).
+/// each sub-interval; a coefficient is trusted as positive only above its error bound plus a
+/// relative allowance for the subdivision, so round-off can reject a grazing case but never
+/// accept a violation, and a violation is reported only where p is proven negative. The witness
+/// of a failure is the left-most sub-interval end found with p < 0, located to 1e-9; with
+/// want_witness = false the search stops at the first failure found (same verdict, faster).
+/// Any non-finite coefficient or bound makes the answer "not proven, undecided".
+SignCertificate certify_nonnegative(const BernsteinBound& p, bool want_witness = true);
+/// Power-basis input whose coefficients are taken as exact (tests, small tools).
 SignCertificate certify_nonnegative(const Polynomial& p, bool want_witness = true);
 
 /// Certifies: for all x in [0, 1], g(x) >= 0 or n(x) < 0 or m(x) < 0. This is the "a point
 /// can only be too close to a segment's interior while its projection lies on it" test used by
 /// the moving-segment clearance (g: quartic, n and m: quadratics). Same soundness as above.
+SignCertificate certify_nonnegative_where_both(const BernsteinBound& g, const BernsteinBound& n,
+                                               const BernsteinBound& m, bool want_witness = true);
 SignCertificate certify_nonnegative_where_both(const Polynomial& g, const Polynomial& n, const Polynomial& m,
                                                bool want_witness = true);
 

@@ -11,6 +11,11 @@
 
 namespace mccd {
 
+/// Largest coordinate magnitude (m) a scenario may use: the domain stated for the certifier's
+/// guarantee (docs/safety.md#domain-of-the-guarantee). The scenario loader enforces it; the step
+/// checker itself stays sound (never a false valid) for any finite input.
+constexpr double kCertifierMaxCoordinate = 1e9;
+
 /// Axis-aligned flight area MO = [xmin, xmax] x [ymin, ymax] (metres).
 struct Airspace {
   double xmin = 0, xmax = 0, ymin = 0, ymax = 0;

@@ -53,7 +53,14 @@ struct StepCertificate {
   std::vector<ConditionResult> conditions;
 };
 
+/// Empty when the certificate is self-consistent, else what disagrees: a satisfied condition must
+/// be decided with margin >= 0 and margin_lower <= margin (all finite); a rejected one must have
+/// margin_lower <= 0; `valid` and `first_violation` must match the conditions.
+std::string certificate_inconsistency(const StepCertificate& cert);
+
 /// Certifies steps for one SafetyProblem. Predicates are const, allocation-free and thread-safe.
+/// Every verdict is direction-independent: a step and its reverse are certified in one canonical
+/// endpoint order (lexicographic), so is_valid_step(a, b) == is_valid_step(b, a).
 class StepChecker {
  public:
   /// Validates the problem (throws InvalidInputError) and precomputes per-cluster data.
