@@ -612,7 +612,26 @@ def _check_configurations(scenario: Scenario, issues: list[Issue]) -> None:
             )
 
 
+def _check_domain(spec: ScenarioSpec, issues: list[Issue]) -> None:
+    """Coordinates beyond the certifier's stated domain (docs/safety.md#domain-of-the-guarantee)."""
+    limit = _core.CERTIFIER_MAX_COORDINATE
+    values = [(f"airspace.{k}", getattr(spec.airspace, k)) for k in ("xmin", "xmax", "ymin", "ymax")]
+    for index, nfz in enumerate(spec.nfz):
+        values += [(f"nfz[{index}].vertices[{v}]", max(abs(x) for x in p)) for v, p in enumerate(nfz.vertices)]
+    for where, value in values:
+        if abs(value) > limit:
+            issues.append(
+                Issue(
+                    where,
+                    ErrorCode.OUT_OF_RANGE,
+                    f"coordinate magnitude {abs(value):g} m is beyond the certifier's domain of {limit:g} m "
+                    "(docs/safety.md#domain-of-the-guarantee)",
+                )
+            )
+
+
 def _build(spec: ScenarioSpec, source: str, issues: list[Issue], allow_unstable: bool = False) -> Scenario | None:
+    _check_domain(spec, issues)
     grid = _check_grid(spec, issues)
     _check_names(spec, issues)
     nfzs = _check_nfzs(spec, issues)

@@ -1,0 +1,143 @@
+"""Adversarial certifier suite (issue 12) against the exact-arithmetic oracle in certifier_oracle.
+
+Default: 5000 steps, each certified in both directions (1e4 verdicts), the exact oracle on every
+step said valid, symmetry on every step, the full certificate's consistency on every 25th step;
+MCCD_LONG=1 runs 1e6 steps. benchmarks/bench_certifier_adversarial.py
+prints the per-generator table.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import mccd
+from certifier_oracle import GENERATORS, SCALES, Case, checker_for, exact_violation, long_mode, run_suite
+
+
+def _check(tallies):
+    for name, t in tallies.items():
+        assert t.false_valid == 0, f"{name}: {t.false_valid} false valids"
+        assert t.asymmetric == 0, f"{name}: {t.asymmetric} steps certified differently in the two directions"
+        assert t.inconsistent == 0, f"{name}: {t.inconsistent} self-inconsistent certificates"
+
+
+@pytest.mark.parametrize("seed", [0, 1])
+def test_adversarial_suite(seed):
+    # 2 x 2500 steps, each certified both ways; MCCD_LONG=1: 2 x 500,000.
+    n = 500_000 if long_mode() else 2_500
+    tallies = run_suite(n, seed=seed, certify_every=25)
+    _check(tallies)
+    # The generators do produce both outcomes, so the test can fail.
+    assert sum(t.violations for t in tallies.values()) > 20
+    assert sum(t.valid for t in tallies.values()) > 100
+
+
+def _one(initial, nfzs, frm, to, lambda_min=0.5):
+    case = Case(
+        "x",
+        [np.asarray(t, float) for t in initial],
+        [np.asarray(v, float) for v in nfzs],
+        np.asarray(frm, float),
+        np.asarray(to, float),
+        [0.5],
+        lambda_min,
+    )
+    return case, checker_for(case)
+
+
+def test_tiny_reference_triangle_fold_is_not_valid():
+    # Issue 12: a 1e-80 m reference triangle makes Q ~ 1e80 and the quartic overflow (inf - inf =
+    # NaN), which every old `b < tol` test let through.
+    ref = [[0, 0], [1e-80, 0], [0, 1e-80]]
+    a = [[[0, 0], [1, 0], [0, 1]]]
+    b = [[[0, 0], [1, 0], [0, -1]]]
+    _, ch = _one([ref], [], a, b)
+    for f, t in ((a, b), (b, a)):
+        cert = ch.certify_step(np.asarray(f, float), np.asarray(t, float))
+        assert not cert.valid
+        assert not ch.is_valid_step(np.asarray(f, float), np.asarray(t, float))
+        assert cert.inconsistency == ""
+        deformation = next(c for c in cert.conditions if c.kind == "deformation")
+        assert not deformation.satisfied
+
+
+def test_huge_nfz_with_triangle_ending_inside_is_not_valid():
+    big = 1e153
+    nfz = [[-big, 10], [big, 10], [big, big], [-big, big]]
+    a = np.array([[[0, 0], [1, 0], [0, 1]]], float)
+    b = a + [0, 20]
+    case, ch = _one([a[0]], [nfz], a, b)
+    assert exact_violation(case)[0]
+    for f, t in ((a, b), (b, a)):
+        cert = ch.certify_step(f, t)
+        assert not cert.valid and not ch.is_valid_step(f, t)
+        assert cert.inconsistency == ""
+
+
+@pytest.mark.parametrize("h", [1e3, 1e4, 1e5, 1e6])
+@pytest.mark.parametrize("gap", [-3.4e-8, -1e-9])
+def test_long_step_whose_end_overlaps_is_not_valid(h, gap):
+    # Issue 12: the beta = 1 value was a float sum of Bernstein coefficients of ~h^4 magnitude.
+    tri = np.array([[0, 0], [4, 0], [0, 4]], float)
+    right = np.array([[0, 0], [4, 0], [4, 4]], float)
+    r = 2 * (0.25 + 0.5)
+    a_to, b_to = tri, right + [4 + r + gap, 0]
+    frm = np.stack([a_to - [h, 0.3 * h], b_to + [h, -0.3 * h]])
+    to = np.stack([a_to, b_to])
+    case, ch = _one([tri, right], [], frm, to)
+    assert exact_violation(case)[0]
+    for f, t in ((frm, to), (to, frm)):
+        assert not ch.certify_step(f, t).valid
+        assert not ch.is_valid_step(f, t)
+
+
+@pytest.mark.parametrize("h", [1e5, 1e6])
+def test_long_step_deformation_violation_at_the_end_is_not_valid(h):
+    # lambda1 ends at lambda_min (1 - 2e-5): a violation of 1e-5 at the end of a 1e5 m step.
+    tri = np.array([[0, 0], [4, 0], [0, 4]], float)
+    frm = np.stack([tri + [-h, h]])
+    to = np.stack([tri * (0.5 * (1 - 2e-5)) + [h, 0]])
+    case, ch = _one([tri], [], frm, to)
+    assert exact_violation(case)[0]
+    for f, t in ((frm, to), (to, frm)):
+        assert not ch.certify_step(f, t).valid
+        assert not ch.is_valid_step(f, t)
+
+
+def test_reversed_step_gets_the_same_verdict_and_mirrored_betas():
+    rng = np.random.default_rng(3)
+    for gen in GENERATORS:
+        for scale in SCALES:
+            case = gen(rng, scale)
+            ch = checker_for(case)
+            fwd, back = ch.certify_step(case.frm, case.to), ch.certify_step(case.to, case.frm)
+            assert fwd.valid == back.valid
+            for c1, c2 in zip(fwd.conditions, back.conditions, strict=True):
+                assert c1.satisfied == c2.satisfied
+                assert c1.margin == c2.margin
+                assert c1.beta_at_min == pytest.approx(1 - c2.beta_at_min, abs=1e-12)
+
+
+def test_oracle_finds_the_planted_violations():
+    # The oracle itself must see a mid-step crossing and a deformation dip (else the suite can't fail).
+    rng = np.random.default_rng(0)
+    from certifier_oracle import gen_mid_cross
+
+    assert exact_violation(gen_mid_cross(rng, 10.0))[0]
+    tri = np.array([[0, 0], [4, 0], [0, 4]], float)
+    assert not exact_violation(Case("ok", [tri], [], np.stack([tri]), np.stack([tri + 1]), []))[0]
+
+
+def test_scenario_beyond_the_certifier_domain_is_refused(tmp_path):
+    from mccd.scenario import ScenarioError, load_scenario
+
+    text = (Path(__file__).resolve().parents[2] / "scenarios" / "paper_case1.toml").read_text()
+    limit = mccd.CERTIFIER_MAX_COORDINATE
+    assert limit >= 1e6
+    bad = tmp_path / "far.toml"
+    bad.write_text(text.replace("xmax = ", f"xmax = {2 * limit:g} # ", 1))
+    with pytest.raises(ScenarioError, match=r"airspace\.xmax"):
+        load_scenario(bad)
