@@ -14,6 +14,7 @@ using py_conv::Array;
 
 void bind_safety(py::module_& m) {
   m.attr("CERTIFIER_MAX_COORDINATE") = kCertifierMaxCoordinate;
+  m.attr("LAMBDA_RELATIVE_TOLERANCE") = kLambdaRelativeTolerance;
   py_enum::bind<CheckMode>(
       m, "CheckMode",
       "How the certifier decides: 'certified' (docs/safety.md) or 'paper' (the paper's vertex-only "

@@ -141,3 +141,24 @@ def test_scenario_beyond_the_certifier_domain_is_refused(tmp_path):
     bad.write_text(text.replace("xmax = ", f"xmax = {2 * limit:g} # ", 1))
     with pytest.raises(ScenarioError, match=r"airspace\.xmax"):
         load_scenario(bad)
+
+
+def test_exact_threshold_is_decided_by_one_rule():
+    # Issue 12: with lambda_min = 1 the reference configuration itself and rigid translations were
+    # accepted or rejected by the luck of rounding; the relative tolerance decides them all.
+    rng = np.random.default_rng(5)
+    tol = mccd.LAMBDA_RELATIVE_TOLERANCE
+    assert 0 < tol <= 1e-6
+    accepted = 0
+    for _ in range(200):
+        # well-conditioned reference triangles (the rule's reach for ill-conditioned ones is limited
+        # by the rounding of D0^-1, see docs/safety.md)
+        theta, k = rng.uniform(0, 2 * np.pi), 10 ** rng.uniform(-1, 2)
+        rot = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+        tri = k * np.array([[0.0, 0.0], [1.0, 0.0], [0.4, 0.9]]) @ rot.T + rng.uniform(-100, 100, 2)
+        case = Case("rigid", [tri], [], np.stack([tri]), np.stack([tri + rng.uniform(-50, 50, 2)]), [], 1.0)
+        ch = checker_for(case)
+        assert ch.is_valid_configuration(case.frm)
+        assert ch.is_valid_step(case.frm, case.to)
+        accepted += 1
+    assert accepted > 150

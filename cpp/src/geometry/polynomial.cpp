@@ -194,6 +194,14 @@ Coeffs to_bernstein(const Polynomial& p) {
 SignCertificate certify_nonnegative(const BernsteinBound& p, bool want_witness) {
   if (!all_finite(p)) return kNotFinite;
   const Piece pc{p.degree, tolerance_of(p), false, 0, 0, 0, 0};
+  // An end value within the error bound stays so in every subdivision (it is the same
+  // coefficient): undecided at once instead of 40 halvings towards it.
+  for (const int end : {0, p.degree})
+    if (!(p.b[end] > pc.tol_g) && !(p.b[end] < -pc.tol_g)) {
+      const int other = end == 0 ? p.degree : 0;
+      if (p.b[other] < -pc.tol_g) return {false, other == 0 ? 0.0 : 1.0, true, true};  // proven at the other end
+      return {false, end == 0 ? 0.0 : 1.0, false, true};
+    }
   Search search{pc};
   search.want_witness = want_witness;
   const Coeffs none{};

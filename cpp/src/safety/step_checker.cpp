@@ -170,8 +170,8 @@ StepChecker::StepChecker(SafetyProblem problem) : problem_(std::move(problem)) {
   for (const ClusterSafety& c : problem_.clusters) {
     ClusterData d;
     d.D0_inv = edge_matrix(c.initial_leaders).inverse();
-    d.c = c.lambda_min;
-    d.c_sq = c.lambda_min * c.lambda_min;
+    d.c = c.lambda_min * (1 - kLambdaRelativeTolerance);  // one rule everywhere (docs/safety.md#deformation-bound)
+    d.c_sq = d.c * d.c;
     d.nfz_clearance = c.delta + c.eps;
     clusters_.push_back(d);
   }
