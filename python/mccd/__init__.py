@@ -7,8 +7,10 @@ location; statuses and kinds are string enums (``result.status == "solved"``).
 """
 
 from mccd._core import (
+    CERTIFIER_MAX_COORDINATE,
     DEGENERATE_TRIANGLE_TOLERANCE,
     HAVE_OMPL,
+    LAMBDA_RELATIVE_TOLERANCE,
     MOVE_COUNTS,
     OMPL_VERSION,
     Airspace,
@@ -115,8 +117,10 @@ __all__ = [
     "OmplPlanner",
     "PlanStatus",
     # compiled core: build, geometry, deformation, safety
+    "CERTIFIER_MAX_COORDINATE",
     "DEGENERATE_TRIANGLE_TOLERANCE",
     "HAVE_OMPL",
+    "LAMBDA_RELATIVE_TOLERANCE",
     "MOVE_COUNTS",
     "OMPL_VERSION",
     "__version__",
