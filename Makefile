@@ -9,7 +9,7 @@ JOBS ?= 2
 
 READMEGIF := docs/images/paper_case2_flight.gif
 
-.PHONY: readme-gif run test test-cpp test-python test-no-ompl lint format stubs docs deps venv install bench clean
+.PHONY: readme-gif run test test-cpp test-python test-no-ompl test-sanitize fuzz lint format stubs docs deps venv install bench clean
 
 run: install
 	$(VENV)/bin/mccd run $(SCENARIO) --out out/$(notdir $(basename $(SCENARIO)))
@@ -51,6 +51,44 @@ test-no-ompl: venv
 
 test-python: install
 	$(PY) -m pytest -q
+
+# ASan + UBSan (docs/testing.md#sanitizers): one CMake build in build/sanitize makes both the C++ tests and
+# the module mccd._core; the Python suite then runs against python/mccd plus that module, staged in
+# build/sanitize/site and put first on PYTHONPATH (the .venv install is not touched). -O1 without NDEBUG:
+# Eigen's bounds asserts stay on. Any UB report fails the run (-fno-sanitize-recover, halt_on_error).
+SAN_DIR := build/sanitize
+SAN_SITE := $(SAN_DIR)/site
+SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+SAN_UBSAN := UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
+# CPython's allocations are not freed at exit, so leak reports under Python would be noise; the C++ tests keep them.
+SAN_PYENV := $(SAN_UBSAN) ASAN_OPTIONS=detect_leaks=0 LD_PRELOAD=$$(gcc -print-file-name=libasan.so) PYTHONPATH=$(SAN_SITE)
+# The Python tests of the compiled paths: core numerics and bad input, safety, planning (A* and OMPL),
+# simulation, plan/scenario readers and the CLI commands that drive them. Left out: rendering, animation,
+# export formats, docs and stubs, which run no more C++ than these and dominate the time (matplotlib under ASan).
+SAN_PYTESTS ?= tests/python/test_core_bad_input.py tests/python/test_core_deformation.py \
+  tests/python/test_core_safety.py tests/python/test_core_sim.py tests/python/test_errors.py \
+  tests/python/test_planning.py tests/python/test_ompl_planning.py tests/python/test_simulation.py \
+  tests/python/test_scenario.py tests/python/test_plan_io.py tests/python/test_verify.py \
+  tests/python/test_audit.py tests/python/test_layout.py tests/python/test_timing.py \
+  tests/python/test_cli.py tests/python/test_interrupt.py
+
+test-sanitize: venv
+	$(VENV)/bin/cmake -S . -B $(SAN_DIR) -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(SAN_FLAGS)" -DMCCD_BUILD_TESTS=ON -DMCCD_BUILD_PYTHON=ON \
+	  -DPython_EXECUTABLE=$(abspath $(PY)) -Dpybind11_DIR=$$($(PY) -m pybind11 --cmakedir)
+	$(VENV)/bin/cmake --build $(SAN_DIR) -j $(JOBS)
+	cd $(SAN_DIR) && $(SAN_UBSAN) ../../$(VENV)/bin/ctest --output-on-failure
+	rm -rf $(SAN_SITE) && mkdir -p $(SAN_SITE) && cp -r python/mccd $(SAN_SITE)/ && cp $(SAN_DIR)/bindings/_core*.so $(SAN_SITE)/mccd/
+	$(SAN_PYENV) $(PY) -c "import mccd, sys; sys.exit(0 if mccd.__file__.startswith('$(abspath $(SAN_SITE))') else 'not the sanitized module: ' + mccd.__file__)"
+	$(SAN_PYENV) $(PY) -m pytest -q -p no:cacheprovider $(SAN_PYTESTS)
+
+# atheris fuzz targets (tests/fuzz/, docs/testing.md#fuzzing), FUZZ_SECONDS each, against the .venv install;
+# atheris comes from the package's fuzz extra (its pin, read from pyproject.toml, without rebuilding the package).
+FUZZ_SECONDS ?= 60
+fuzz: install
+	$(PY) -c "import tomllib; print(*tomllib.load(open('pyproject.toml', 'rb'))['project']['optional-dependencies']['fuzz'])" \
+	  | xargs $(PY) -m pip install -q
+	$(PY) tests/fuzz/run.py --seconds $(FUZZ_SECONDS)
 
 # Sources the formatters and linters own: every tracked Python and C++ file.
 PY_SOURCES := python tests benchmarks bindings
