@@ -332,6 +332,8 @@ def _parse_toml(text: str, source: str) -> dict[str, Any]:
         return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioError(source, [Issue("", ErrorCode.TOML, f"invalid TOML: {exc}")]) from None
+    except RecursionError:  # tomllib recurses once per level of nested arrays and inline tables
+        raise ScenarioError(source, [Issue("", ErrorCode.TOML, "invalid TOML: nested too deeply")]) from None
 
 
 # --------------------------------------------------------------------------------------------

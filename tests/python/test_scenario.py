@@ -561,3 +561,11 @@ def test_loader_only_raises_scenario_error(edits):
         assert error.issues and str(error).startswith("fuzz.toml: ")
     else:
         assert scenario.start.shape == (scenario.num_clusters, 3, 2)
+
+
+@pytest.mark.parametrize("nesting", ["a = " + "[" * 100_000, "a = " + "{b = " * 100_000])
+def test_deeply_nested_toml_is_invalid_toml_not_a_recursion_error(nesting):
+    # Found by tests/fuzz/fuzz_scenario.py: tomllib recurses once per level.
+    with pytest.raises(mccd.ScenarioError, match="invalid TOML") as info:
+        mccd.parse_scenario(nesting, "deep.toml")
+    assert info.value.code == mccd.ErrorCode.TOML
