@@ -61,7 +61,13 @@ SAN_SITE := $(SAN_DIR)/site
 SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
 SAN_UBSAN := UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # CPython's allocations are not freed at exit, so leak reports under Python would be noise; the C++ tests keep them.
-SAN_PYENV := $(SAN_UBSAN) ASAN_OPTIONS=detect_leaks=0 LD_PRELOAD=$$(gcc -print-file-name=libasan.so) PYTHONPATH=$(SAN_SITE)
+# libstdc++ is preloaded too: python is not linked to it, and ASan's __cxa_throw interceptor must find it at
+# start-up (otherwise the first C++ exception aborts with "CHECK failed ... real___cxa_throw"). Reports go to
+# files (pytest's fd capture would swallow the output of a process the sanitizer ends), printed afterwards.
+SAN_REPORTS := $(SAN_DIR)/reports
+SAN_PYENV := UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$(abspath $(SAN_REPORTS))/ubsan \
+  ASAN_OPTIONS=detect_leaks=0:log_path=$(abspath $(SAN_REPORTS))/asan \
+  LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libstdc++.so)" PYTHONPATH=$(SAN_SITE)
 # The Python tests of the compiled paths: core numerics and bad input, safety, planning (A* and OMPL),
 # simulation, plan/scenario readers and the CLI commands that drive them. Left out: rendering, animation,
 # export formats, docs and stubs, which run no more C++ than these and dominate the time (matplotlib under ASan).
@@ -77,10 +83,12 @@ test-sanitize: venv
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(SAN_FLAGS)" -DMCCD_BUILD_TESTS=ON -DMCCD_BUILD_PYTHON=ON \
 	  -DPython_EXECUTABLE=$(abspath $(PY)) -Dpybind11_DIR=$$($(PY) -m pybind11 --cmakedir)
 	$(VENV)/bin/cmake --build $(SAN_DIR) -j $(JOBS)
-	cd $(SAN_DIR) && $(SAN_UBSAN) ../../$(VENV)/bin/ctest --output-on-failure
+	cd $(SAN_DIR) && $(SAN_UBSAN) ../../$(VENV)/bin/ctest --output-on-failure -j $(JOBS)
 	rm -rf $(SAN_SITE) && mkdir -p $(SAN_SITE) && cp -r python/mccd $(SAN_SITE)/ && cp $(SAN_DIR)/bindings/_core*.so $(SAN_SITE)/mccd/
 	$(SAN_PYENV) $(PY) -c "import mccd, sys; sys.exit(0 if mccd.__file__.startswith('$(abspath $(SAN_SITE))') else 'not the sanitized module: ' + mccd.__file__)"
-	$(SAN_PYENV) $(PY) -m pytest -q -p no:cacheprovider $(SAN_PYTESTS)
+	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
+	$(SAN_PYENV) $(PY) -m pytest -q -p no:cacheprovider $(SAN_PYTESTS) || { cat $(SAN_REPORTS)/* 2>/dev/null; exit 1; }
+	@if ls $(SAN_REPORTS)/* >/dev/null 2>&1; then cat $(SAN_REPORTS)/*; exit 1; fi
 
 # atheris fuzz targets (tests/fuzz/, docs/testing.md#fuzzing), FUZZ_SECONDS each, against the .venv install;
 # atheris comes from the package's fuzz extra (its pin, read from pyproject.toml, without rebuilding the package).
