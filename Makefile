@@ -71,6 +71,8 @@ SAN_PYENV := UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$(abspath
 # The Python tests of the compiled paths: core numerics and bad input, safety, planning (A* and OMPL),
 # simulation, plan/scenario readers and the CLI commands that drive them. Left out: rendering, animation,
 # export formats, docs and stubs, which run no more C++ than these and dominate the time (matplotlib under ASan).
+# ctest selection, e.g. SAN_CTEST_ARGS='-E brute-force' (the brute-force differential A* tests are the slowest under ASan).
+SAN_CTEST_ARGS ?=
 SAN_PYTESTS ?= tests/python/test_core_bad_input.py tests/python/test_core_deformation.py \
   tests/python/test_core_safety.py tests/python/test_core_sim.py tests/python/test_errors.py \
   tests/python/test_planning.py tests/python/test_ompl_planning.py tests/python/test_simulation.py \
@@ -83,7 +85,7 @@ test-sanitize: venv
 	  -DCMAKE_CXX_FLAGS_RELWITHDEBINFO="$(SAN_FLAGS)" -DMCCD_BUILD_TESTS=ON -DMCCD_BUILD_PYTHON=ON \
 	  -DPython_EXECUTABLE=$(abspath $(PY)) -Dpybind11_DIR=$$($(PY) -m pybind11 --cmakedir)
 	$(VENV)/bin/cmake --build $(SAN_DIR) -j $(JOBS)
-	cd $(SAN_DIR) && $(SAN_UBSAN) ../../$(VENV)/bin/ctest --output-on-failure -j $(JOBS)
+	cd $(SAN_DIR) && $(SAN_UBSAN) ../../$(VENV)/bin/ctest --output-on-failure -j $(JOBS) $(SAN_CTEST_ARGS)
 	rm -rf $(SAN_SITE) && mkdir -p $(SAN_SITE) && cp -r python/mccd $(SAN_SITE)/ && cp $(SAN_DIR)/bindings/_core*.so $(SAN_SITE)/mccd/
 	$(SAN_PYENV) $(PY) -c "import mccd, sys; sys.exit(0 if mccd.__file__.startswith('$(abspath $(SAN_SITE))') else 'not the sanitized module: ' + mccd.__file__)"
 	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
