@@ -161,8 +161,10 @@ def test_degenerate_triangle_needles_and_non_finite():
     fat = np.array([[0.0, 0.0], [1000.0, 0.0], [500.0, 1e-5]])  # ratio 1e-8
     assert mccd.is_degenerate_triangle(needle) and not mccd.is_degenerate_triangle(fat)
     assert mccd.is_degenerate_triangle(np.zeros((3, 2)))
-    assert mccd.is_degenerate_triangle(np.array([[0.0, 0.0], [1.0, 0.0], [np.nan, 1.0]]))  # fails closed
     np.testing.assert_array_equal(mccd.degenerate_triangles(np.stack([needle, fat])), [True, False])
+    # non-finite vertices are bad input for both, never a verdict (the boundary rejects them)
+    with pytest.raises(mccd.InvalidInputError, match="not finite"):
+        mccd.is_degenerate_triangle(np.array([[0.0, 0.0], [1.0, 0.0], [np.nan, 1.0]]))
     with pytest.raises(mccd.InvalidInputError):
         mccd.degenerate_triangles(np.full((1, 3, 2), np.inf))
 
