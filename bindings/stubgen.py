@@ -18,6 +18,7 @@ import argparse
 import difflib
 import enum
 import importlib
+import os
 import re
 import subprocess
 import sys
@@ -118,7 +119,9 @@ def _drop_build_values(text: str) -> str:
 
 
 def generate() -> str:
-    """The stub text of the installed mccd._core."""
+    """The stub text of the installed mccd._core, with its classes as pybind11 built them (mccd
+    guards them in place at import, which would hide their signatures: MCCD_STUBGEN)."""
+    os.environ["MCCD_STUBGEN"] = "1"
     with tempfile.TemporaryDirectory() as tmp:
         subprocess.run(
             [sys.executable, "-m", "pybind11_stubgen", MODULE, "-o", tmp, "--exit-code"],

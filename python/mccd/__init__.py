@@ -6,6 +6,9 @@ audit, and the ``mccd`` command line. Errors are `MccdError` subclasses with an 
 location; statuses and kinds are string enums (``result.status == "solved"``).
 """
 
+import enum
+import os
+
 from mccd._core import (
     CERTIFIER_MAX_COORDINATE,
     DEGENERATE_TRIANGLE_TOLERANCE,
@@ -228,16 +231,24 @@ __all__ = [
 
 def _guard_compiled_functions() -> None:
     """The compiled functions re-exported above, with pybind11's argument TypeError raised as
-    InvalidInputError (`mccd._boundary`)."""
-    from mccd._boundary import guard
+    InvalidInputError (`mccd._boundary`): functions are wrapped, classes guarded in place (their
+    constructors, methods and property setters), so the stubs still describe them."""
+    from mccd._boundary import guard, guard_class
 
     namespace = globals()
     for name in __all__:
         value = namespace.get(name)
         if getattr(value, "__module__", None) != _core.__name__ or not callable(value):
             continue
-        if not isinstance(value, type):  # classes stay as built: the stubs describe them (bindings/stubgen.py)
+        if not isinstance(value, type):
             namespace[name] = guard(value, name)
+    # bindings/stubgen.py sets this to describe the classes as pybind11 built them (their
+    # signatures); the guard changes no signature, only the error type.
+    if os.environ.get("MCCD_STUBGEN") == "1":
+        return
+    for value in vars(_core).values():
+        if isinstance(value, type) and not issubclass(value, (BaseException, enum.Enum)):
+            guard_class(value)
 
 
 from mccd import _core  # noqa: E402

@@ -16,7 +16,7 @@ from typing import Any, TypeVar
 
 from mccd import _core
 
-__all__ = ["guard", "integer", "is_argument_error", "real"]
+__all__ = ["guard", "guard_class", "integer", "is_argument_error", "real"]
 
 F = TypeVar("F", bound=Callable[..., Any])
 
@@ -37,8 +37,10 @@ def _describe(args: tuple[Any, ...], kwargs: dict[str, Any]) -> str:
     return ", ".join([short(a) for a in args] + [f"{k}={short(v)}" for k, v in kwargs.items()])
 
 
-def guard(function: F, name: str | None = None) -> F:
-    """``function`` with pybind11's argument TypeError raised as InvalidInputError."""
+def guard(function: F, name: str | None = None, method: bool = False) -> F:
+    """``function`` with pybind11's argument TypeError raised as InvalidInputError. For a method
+    (``method=True``) the first argument, ``self``, is left out of the message: in ``__init__`` it
+    is not constructed yet, and its repr would read uninitialised memory."""
     label = name or getattr(function, "__name__", "function")
 
     @functools.wraps(function)
@@ -48,13 +50,31 @@ def guard(function: F, name: str | None = None) -> F:
         except TypeError as exc:
             if not is_argument_error(exc):
                 raise
-            signature = str(exc).split("\n", 1)[-1].strip()
+            signature = str(exc).split("\n", 1)[-1].split("\n\nInvoked with", 1)[0].strip()
+            given = _describe(args[1:] if method else args, kwargs)
             raise _core.InvalidInputError(
-                f"{label}: arguments of the wrong type ({_describe(args, kwargs)}); accepted: {signature}",
+                f"{label}: arguments of the wrong type ({given}); accepted: {signature}",
                 _core.ErrorCode.INVALID_ARGUMENT,
             ) from None
 
     return guarded  # type: ignore[return-value]
+
+
+# pybind11's own members of every class, not part of the API.
+_INTERNAL_MEMBERS = frozenset({"_pybind11_conduit_v1_"})
+
+
+def guard_class(cls: type) -> None:
+    """Guard, in place, a compiled class's constructor, methods and property setters (`guard`).
+    Dunder methods other than ``__init__`` are left alone (pybind11 and Python call them)."""
+    for member, value in list(vars(cls).items()):
+        label = f"{cls.__name__}.{member}" if member != "__init__" else cls.__name__
+        if member in _INTERNAL_MEMBERS or (member.startswith("__") and member != "__init__"):
+            continue
+        if type(value).__name__ == "instancemethod":
+            setattr(cls, member, guard(value, label, method=True))
+        elif isinstance(value, property) and value.fset is not None:
+            setattr(cls, member, property(value.fget, guard(value.fset, label, method=True), value.fdel, value.__doc__))
 
 
 #: The range of the core's 64-bit integer settings.
