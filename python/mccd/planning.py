@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any
+from typing import Any, Literal
 
 from mccd import _core
 from mccd._boundary import integer, real
@@ -93,7 +93,7 @@ def plan(
     seed: int | None = None,
     simplify: bool | None = None,
     optimality_tolerance: float | None = None,
-    progress: Progress | None = None,
+    progress: Progress | Literal[False] | None = None,
 ) -> _core.PlanResult:
     """Plans the scenario's leaders from start to goal; returns a ``_core.PlanResult``.
 
@@ -136,9 +136,14 @@ def plan(
     for name, text in (("cost", cost), ("heuristic", "" if heuristic is None else heuristic)):
         if not isinstance(text, str):
             raise _core.InvalidInputError(f"{name} must be a name, got {text!r}", ErrorCode.UNKNOWN_NAME, field=name)
+    if progress is False:  # as in simulate(progress=False): no progress reports
+        progress = None
     if progress is not None and not callable(progress):
         raise _core.InvalidInputError(
-            f"progress must be a callable, got {progress!r}", ErrorCode.INVALID_ARGUMENT, field="progress"
+            f"progress must be a callable, None or False, got {progress!r} (plan draws no bar of its own; "
+            "the CLI does)",
+            ErrorCode.INVALID_ARGUMENT,
+            field="progress",
         )
     ompl = ompl_planner_of(planner)
     if ompl is not None:

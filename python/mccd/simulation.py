@@ -14,11 +14,13 @@ from __future__ import annotations
 
 import hashlib
 import json
+import math
 import time
+import zipfile
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any
+from typing import Any, BinaryIO
 
 import numpy as np
 from numpy.typing import ArrayLike
@@ -440,6 +442,33 @@ def save_npz(path: str | Path, out: SimOutput, *, compress: bool = False) -> Non
         save(handle, **arrays)
 
 
+def _check_archive_sizes(handle: BinaryIO, source: str) -> None:
+    """Refuses a zip bomb before anything is decompressed: the members' declared sizes (which
+    zipfile enforces while reading) must add up to at most MAX_SIM_FILE_BYTES, and each array's
+    header may not claim more bytes than its member holds (numpy allocates what the header says)."""
+    with zipfile.ZipFile(handle) as archive:
+        members = archive.infolist()
+        total = sum(info.file_size for info in members)
+        if total > MAX_SIM_FILE_BYTES:
+            raise SimFileError(
+                f"{source}: not a simulation file (its members decompress to {total} bytes, more than the "
+                f"limit of {MAX_SIM_FILE_BYTES})"
+            )
+        for info in members:
+            with archive.open(info) as member:
+                version = np.lib.format.read_magic(member)
+                read_header = (
+                    np.lib.format.read_array_header_1_0 if version == (1, 0) else np.lib.format.read_array_header_2_0
+                )
+                shape, _fortran, dtype = read_header(member)
+                claimed = math.prod(shape) * dtype.itemsize
+                if claimed > info.file_size:
+                    raise SimFileError(
+                        f"{source}: not a simulation file (array '{info.filename}' claims {claimed} bytes in a "
+                        f"member of {info.file_size})"
+                    )
+
+
 def load_npz(path: str | Path) -> SimOutput:
     """Reads a simulation file written by `save_npz`. Raises SimFileError (bad file or content)."""
     source = str(path)
@@ -453,6 +482,8 @@ def load_npz(path: str | Path) -> SimOutput:
             raise SimFileError(f"{source}: not a simulation file (not an .npz archive)")
         handle.seek(0)
         try:
+            _check_archive_sizes(handle, source)
+            handle.seek(0)
             with np.load(handle, allow_pickle=False) as data:
                 contents = {key: data[key] for key in data.files}
         except InputFileError as exc:  # grew past the limit while read

@@ -3,6 +3,8 @@ public API that accepted nonsense. Each case failed (hung, crashed, or answered 
 
 from __future__ import annotations
 
+import enum
+import io
 import json
 import os
 import subprocess
@@ -196,6 +198,28 @@ def test_a_pickled_member_is_not_a_simulation_file(tmp_path):
     assert zipfile.is_zipfile(path)
 
 
+def test_a_zip_bomb_is_refused_before_it_is_decompressed(tmp_path, monkeypatch):
+    # 64 MB of zeros compress to ~64 kB; with the limit lowered to 1 MB the archive is refused by
+    # its declared sizes, before a byte is inflated.
+    path = tmp_path / "sim.npz"
+    np.savez_compressed(path, metadata=np.array("{}"), zeros=np.zeros(8 * 1024 * 1024))
+    assert path.stat().st_size < 1024 * 1024
+    monkeypatch.setattr(mccd.simulation, "MAX_SIM_FILE_BYTES", 1024 * 1024)
+    with pytest.raises(mccd.SimFileError, match=r"decompress to \d+ bytes, more than the limit"):
+        mccd.load_npz(path)
+
+
+def test_an_array_header_larger_than_its_member_is_refused(tmp_path):
+    # numpy allocates what an array header claims before it reads: 8 TB here.
+    header = io.BytesIO()
+    np.lib.format.write_array_header_1_0(header, {"descr": "<f8", "fortran_order": False, "shape": (10**12,)})
+    path = tmp_path / "sim.npz"
+    with zipfile.ZipFile(path, "w") as archive:
+        archive.writestr("positions.npy", header.getvalue() + b"\0" * 64)
+    with pytest.raises(mccd.SimFileError, match="claims 8000000000000 bytes"):
+        mccd.load_npz(path)
+
+
 # --------------------------------------------------------------------------------------------
 # 4. The public API at its boundary
 
@@ -238,6 +262,15 @@ def test_plan_arguments_are_checked():
     with pytest.raises(mccd.InvalidInputError, match="cost"):
         mccd.plan(scenario, cost=None)
     assert mccd.plan(scenario, max_expansions=0).status == mccd.PlanStatus.EXPANSION_LIMIT
+    with pytest.raises(mccd.InvalidInputError, match="progress"):
+        mccd.plan(scenario, progress="yes")
+
+
+def test_progress_false_means_no_progress_in_plan_as_in_simulate():
+    scenario = mccd.load_scenario(SCENARIOS / "paper_case2.toml")
+    quiet = mccd.plan(scenario, progress=False)
+    assert quiet.status == mccd.PlanStatus.SOLVED
+    assert quiet.objective == mccd.plan(scenario, progress=None).objective
 
 
 _BAD_ARRAYS = {
@@ -296,6 +329,49 @@ def test_every_public_function_refuses_bad_numbers_with_an_mccd_error(name, bad)
 def test_bad_scalars_are_mccd_errors(call):
     with pytest.raises(mccd.MccdError):
         call()
+
+
+_SQUARE = np.array([[0.0, 0.0], [1.0, 0.0], [1.0, 1.0], [0.0, 1.0]])
+
+#: Class constructors and methods of the compiled core given numbers of the wrong type.
+_CLASS_CALLS = {
+    "ConvexPolygon strings": lambda: mccd.ConvexPolygon(np.full((4, 2), "x")),
+    "ConvexPolygon str": lambda: mccd.ConvexPolygon("abc"),
+    "ClusterSafety leaders": lambda: mccd.ClusterSafety("x", 0.5, 0.1, 0.1),
+    "ClusterSafety lambda": lambda: mccd.ClusterSafety(TRIANGLE, "a", 0.1, 0.1),
+    "Airspace": lambda: mccd.Airspace("a", 1, 0, 1),
+    "Grid spacing": lambda: setattr(mccd.Grid(), "spacing", "1"),
+    "PlannerSettings": lambda: setattr(mccd.PlannerSettings(), "max_expansions", "x"),
+    "PlannerSettings 2^70": lambda: setattr(mccd.PlannerSettings(), "max_expansions", 2**70),
+    "Airspace.clearance": lambda: mccd.Airspace(0, 1, 0, 1).clearance("far"),
+    "StepChecker.is_valid_step": lambda: mccd.StepChecker(
+        mccd.SafetyProblem(mccd.Airspace(-9, 9, -9, 9), [mccd.ClusterSafety(TRIANGLE, 0.5, 0.01, 0.01)], [])
+    ).is_valid_step("a", "b"),
+}
+
+
+@pytest.mark.parametrize("name", list(_CLASS_CALLS))
+def test_class_constructors_and_methods_refuse_wrong_types_with_an_mccd_error(name):
+    # Issue 12: strings as coordinates raised pybind11's bare TypeError.
+    with pytest.raises(mccd.InvalidInputError, match="arguments of the wrong type"):
+        _CLASS_CALLS[name]()
+
+
+def test_every_compiled_class_is_guarded():
+    # Every constructor of mccd._core refuses an argument it cannot convert with an mccd error
+    # (classes without a Python constructor say so in pybind11's words and are left alone).
+    constructed = 0
+    for name, cls in vars(mccd._core).items():
+        if not isinstance(cls, type) or issubclass(cls, (BaseException, enum.Enum)):
+            continue
+        try:
+            cls(object(), object(), object(), object(), object(), object())
+        except mccd.InvalidInputError as exc:
+            assert exc.code == mccd.ErrorCode.INVALID_ARGUMENT, name
+            constructed += 1
+        except TypeError as exc:
+            assert "No constructor defined" in str(exc), f"{name}: {exc}"
+    assert constructed >= 10
 
 
 # --------------------------------------------------------------------------------------------
