@@ -80,7 +80,7 @@ ClearanceCertificate moving_segment_clears_origin_ends(const Vec2& a0, const Vec
   for (const auto* p : {&ax, &bx}) {
     const TrackedCoeffs& px = *p;
     const TrackedCoeffs& py = p == &ax ? ay : by;
-    const TrackedCoeffs d = sub(add(bernstein_product(px, 1, px, 1), bernstein_product(py, 1, py, 1), 2), r_sq_2, 2);
+    const TrackedCoeffs d = sub(add(bernstein_product<1, 1>(px, px), bernstein_product<1, 1>(py, py), 2), r_sq_2, 2);
     const SignCertificate c = certify_nonnegative(to_bound(d, 2), want_witness);
     if (!c.holds) {
       if (!want_witness) return {false, c.witness, c.decided, c.finite};
@@ -93,12 +93,12 @@ ClearanceCertificate moving_segment_clears_origin_ends(const Vec2& a0, const Vec
   // perpendicular distance is cross(a, b)^2 / |e|^2. A violation needs
   // g = cross(a,b)^2 - r^2 |e|^2 < 0 together with n = -a.e >= 0 and m = |e|^2 + a.e >= 0.
   const TrackedCoeffs ex = sub(bx, ax, 1), ey = sub(by, ay, 1);
-  const TrackedCoeffs cross = sub(bernstein_product(ax, 1, ey, 1), bernstein_product(ay, 1, ex, 1), 2);
-  const TrackedCoeffs len_sq = add(bernstein_product(ex, 1, ex, 1), bernstein_product(ey, 1, ey, 1), 2);
-  const TrackedCoeffs a_dot_e = add(bernstein_product(ax, 1, ex, 1), bernstein_product(ay, 1, ey, 1), 2);
+  const TrackedCoeffs cross = sub(bernstein_product<1, 1>(ax, ey), bernstein_product<1, 1>(ay, ex), 2);
+  const TrackedCoeffs len_sq = add(bernstein_product<1, 1>(ex, ex), bernstein_product<1, 1>(ey, ey), 2);
+  const TrackedCoeffs a_dot_e = add(bernstein_product<1, 1>(ax, ex), bernstein_product<1, 1>(ay, ey), 2);
   const TrackedCoeffs g =
-      sub(bernstein_product(cross, 2, cross, 2),
-          bernstein_product(bernstein_product(len_sq, 2, kOnes, 2), 4, {r_sq, {}, {}, {}, {}}, 0), 4);
+      sub(bernstein_product<2, 2>(cross, cross),
+          bernstein_product<4, 0>(bernstein_product<2, 2>(len_sq, kOnes), {r_sq, {}, {}, {}, {}}), 4);
   TrackedCoeffs n{}, m{};
   for (int i = 0; i <= 2; ++i) {
     n[i] = Tracked{0, 0} - a_dot_e[i];

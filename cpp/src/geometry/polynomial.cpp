@@ -22,8 +22,7 @@ constexpr int kNodeBudget = 4096;
 // Absolute error floor: products of tiny values underflow gradually (absolute error < 1e-307).
 constexpr double kUnderflowFloor = 1e-290;
 
-constexpr double kBinom[kMaxDegree + 1][kMaxDegree + 1] = {
-    {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
+constexpr const auto& kBinom = kBinomial;
 
 double scale_of(const Coeffs& b, int degree) {
   double s = 0;
@@ -148,18 +147,6 @@ double rounding_error_bound(double mag) {
   // mag is itself rounded (a tracked +/* expression of non-negative terms): widen by (1 + gamma)^2.
   const double e = gamma * (1 + 2.5 * gamma) * mag + kUnderflowFloor;
   return std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
-}
-
-TrackedCoeffs bernstein_product(const TrackedCoeffs& p, int dp, const TrackedCoeffs& q, int dq) {
-  TrackedCoeffs out{};
-  const int n = dp + dq;
-  for (int k = 0; k <= n; ++k) {
-    Tracked s{0, 0};
-    for (int i = std::max(0, k - dq); i <= std::min(k, dp); ++i)
-      s = s + (kBinom[dp][i] * kBinom[dq][k - i]) * (p[i] * q[k - i]);
-    out[k] = {s.v / kBinom[n][k], s.mag / kBinom[n][k]};
-  }
-  return out;
 }
 
 BernsteinBound to_bound(const TrackedCoeffs& t, int degree) {

@@ -17,6 +17,17 @@ namespace mccd {
 namespace {
 
 constexpr double kMarginTolerance = 1e-7;
+// The margins are slacks evaluated in floating point: a few dozen roundings of values of magnitude
+// at most `scale` (coordinates, the clearance, Q's entries). margin_lower is lowered by this many
+// units of 2^-53 of that scale so that it stays below the exact slack; the adversarial suite
+// checks it against exact arithmetic (tests/python/certifier_oracle.py, margin_errors).
+constexpr double kMarginRoundingUlps = 64.0;
+
+double max_abs_coordinate(const Vec2* points, int count) {
+  double m = 0;
+  for (int i = 0; i < count; ++i) m = std::max({m, std::abs(points[i].x()), std::abs(points[i].y())});
+  return m;
+}
 
 void swept_box(const Vec2* from3, const Vec2* to3, Vec2& lo, Vec2& hi) {
   lo = from3[0].cwiseMin(to3[0]);
@@ -227,9 +238,9 @@ bool StepChecker::deformation_ok(int j, const Vec2* from3, const Vec2* to3, doub
   const Tracked c = tracked_input(cd.c);
   const Tracked c_sq = c * c;
   TrackedCoeffs det{}, s{};
-  const TrackedCoeffs d_main = bernstein_product(q[0], 1, q[3], 1), d_anti = bernstein_product(q[1], 1, q[2], 1);
+  const TrackedCoeffs d_main = bernstein_product<1, 1>(q[0], q[3]), d_anti = bernstein_product<1, 1>(q[1], q[2]);
   for (int e = 0; e < 4; ++e) {
-    const TrackedCoeffs sq = bernstein_product(q[e], 1, q[e], 1);
+    const TrackedCoeffs sq = bernstein_product<1, 1>(q[e], q[e]);
     for (int i = 0; i <= 2; ++i) s[i] = s[i] + sq[i];
   }
   for (int i = 0; i <= 2; ++i) det[i] = d_main[i] - d_anti[i];
@@ -240,8 +251,8 @@ bool StepChecker::deformation_ok(int j, const Vec2* from3, const Vec2* to3, doub
   for (int i = 0; i <= 2; ++i) s_gap[i] = s[i] - 2.0 * c_sq;
   const SignCertificate cs = certify_nonnegative(to_bound(s_gap, 2), witness != nullptr);
   if (!cs.holds) return undecided(cs);
-  const TrackedCoeffs det_sq = bernstein_product(det, 2, det, 2);
-  const TrackedCoeffs s4 = bernstein_product(s, 2, {c_sq, c_sq, c_sq, {}, {}}, 2);
+  const TrackedCoeffs det_sq = bernstein_product<2, 2>(det, det);
+  const TrackedCoeffs s4 = bernstein_product<2, 2>(s, {c_sq, c_sq, c_sq, {}, {}});
   TrackedCoeffs quartic{};
   for (int i = 0; i <= 4; ++i) quartic[i] = det_sq[i] - s4[i] + c_sq * c_sq;
   const SignCertificate cert = certify_nonnegative(to_bound(quartic, 4), witness != nullptr);
@@ -394,6 +405,8 @@ void StepChecker::fill_margins(ConditionResult& r, const Vec2* from, const Vec2*
   const Vec2* f = from + 3 * j;
   const Vec2* t = to + 3 * j;
   const bool paper = problem_.mode == CheckMode::Paper;
+  // The magnitude the slack is computed from (kMarginRoundingUlps), set per kind below.
+  double scale = 1.0 + std::max(max_abs_coordinate(f, 3), max_abs_coordinate(t, 3));
   auto set_exact = [&r](double v0, double v1) {
     r.margin = r.margin_lower = std::min(v0, v1);
     r.beta_at_min = v0 <= v1 ? 0.0 : 1.0;
@@ -417,6 +430,9 @@ void StepChecker::fill_margins(ConditionResult& r, const Vec2* from, const Vec2*
     case ConditionKind::Deformation: {
       const ClusterData& cd = clusters_[j];
       const Mat2 Q0 = jacobian(f, cd.D0_inv), E = jacobian(t, cd.D0_inv) - Q0;
+      // Q = (leader differences) D0^-1: its entries carry the coordinates' rounding times |D0^-1|,
+      // and sigma_min that of |Q| (singular_values has no cancellation beyond it).
+      scale = 1.0 + 8.0 * scale * cd.D0_inv.cwiseAbs().maxCoeff() + Q0.cwiseAbs().sum() + E.cwiseAbs().sum();
       auto g = [&](double b) { return signed_sigma_min(Q0 + b * E) - cd.c; };
       if (paper)
         set_exact(g(0.0), g(1.0));
@@ -438,6 +454,7 @@ void StepChecker::fill_margins(ConditionResult& r, const Vec2* from, const Vec2*
         break;
       }
       const double clearance = clusters_[j].nfz_clearance;
+      scale = std::max(scale, 1.0 + max_abs_coordinate(poly.vertices.data(), k)) + clearance;
       auto g = [&](double b) {
         const Triangle tri = triangle_at(f, t, b);
         return convex_polygon_distance(tri.data(), 3, poly.vertices.data(), k) - clearance;
@@ -449,6 +466,7 @@ void StepChecker::fill_margins(ConditionResult& r, const Vec2* from, const Vec2*
       const Vec2* f2 = from + 3 * r.other;
       const Vec2* t2 = to + 3 * r.other;
       const double clearance = pair_clearance(j, r.other);
+      scale = std::max({scale, 1.0 + max_abs_coordinate(f2, 3), 1.0 + max_abs_coordinate(t2, 3)}) + clearance;
       if (paper) {
         auto slack = [&](double b) {
           const Triangle ta = triangle_at(f, t, b), tb = triangle_at(f2, t2, b);
@@ -470,6 +488,7 @@ void StepChecker::fill_margins(ConditionResult& r, const Vec2* from, const Vec2*
       break;
     }
   }
+  r.margin_lower -= kMarginRoundingUlps * std::numeric_limits<double>::epsilon() / 2 * scale;
 }
 
 StepCertificate StepChecker::certify_step(const Vec2* from, const Vec2* to) const {

@@ -40,9 +40,28 @@ double rounding_error_bound(double mag);
 
 using TrackedCoeffs = std::array<Tracked, kMaxDegree + 1>;
 
+/// Binomial coefficients C(n, k) for n <= kMaxDegree (exact in double).
+inline constexpr double kBinomial[kMaxDegree + 1][kMaxDegree + 1] = {
+    {1, 0, 0, 0, 0}, {1, 1, 0, 0, 0}, {1, 2, 1, 0, 0}, {1, 3, 3, 1, 0}, {1, 4, 6, 4, 1}};
+
 /// Bernstein coefficients of the product of two polynomials given by Bernstein coefficients of
-/// degrees dp and dq (dp + dq <= kMaxDegree). Exact formula, tracked rounding.
-TrackedCoeffs bernstein_product(const TrackedCoeffs& p, int dp, const TrackedCoeffs& q, int dq);
+/// degrees DP and DQ (DP + DQ <= kMaxDegree). Exact formula, tracked rounding. The degrees are
+/// template arguments so that the loops unroll and the binomial factors of 1 and the divisions by
+/// 1, 2 and 4 fold away (exact operations: the result is bit for bit that of the loop as written;
+/// the hot path of every certified check, docs/safety.md#bernstein-bounds).
+template <int DP, int DQ>
+TrackedCoeffs bernstein_product(const TrackedCoeffs& p, const TrackedCoeffs& q) {
+  static_assert(DP >= 0 && DQ >= 0 && DP + DQ <= kMaxDegree, "degree above kMaxDegree");
+  constexpr int n = DP + DQ;
+  TrackedCoeffs out{};
+  for (int k = 0; k <= n; ++k) {
+    Tracked s{0, 0};
+    for (int i = (k - DQ > 0 ? k - DQ : 0); i <= (k < DP ? k : DP); ++i)
+      s = s + (kBinomial[DP][i] * kBinomial[DQ][k - i]) * (p[i] * q[k - i]);
+    out[k] = {s.v / kBinomial[n][k], s.mag / kBinomial[n][k]};
+  }
+  return out;
+}
 
 /// Bernstein coefficients on [0, 1] with one bound on the rounding error of all of them.
 struct BernsteinBound {
