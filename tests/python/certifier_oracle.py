@@ -9,6 +9,8 @@ deformation bound are the float values the checker was built with.
 
 from __future__ import annotations
 
+import decimal
+import math
 import os
 from dataclasses import dataclass, field
 from fractions import Fraction as F
@@ -117,6 +119,88 @@ def _slacks(case: Case, beta, num):
         for k in range(j + 1, m):
             scale = max(abs(x) for p in t + tris[k] for x in p) + 1
             yield "pair", dist_sq(t, tris[k]) - r_pair * r_pair, scale * scale
+
+
+_DECIMAL = decimal.Context(prec=60)
+
+
+def _sqrt(x: F) -> decimal.Decimal:
+    return _DECIMAL.divide(decimal.Decimal(x.numerator), decimal.Decimal(x.denominator)).sqrt(_DECIMAL)
+
+
+@dataclass
+class MarginError:
+    """A certificate's margin against the exact slack at the same beta (m, or lambda for deformation)."""
+
+    kind: str
+    margin: float
+    margin_lower: float
+    exact: float
+    scale: float
+
+    @property
+    def error(self) -> float:
+        return abs(self.margin - self.exact)
+
+    @property
+    def lower_excess(self) -> float:
+        """How far the proven lower bound lies above the exact slack (> 0 would be unsound)."""
+        return self.margin_lower - self.exact
+
+
+def margin_errors(case: Case, cert) -> list[MarginError]:
+    """Every deformation, NFZ and cluster-pair margin of ``cert`` (a certificate of case.frm ->
+    case.to) against the exact slack at its beta_at_min: the distance (exact squared, square root
+    to 60 digits; 0 when the shapes touch or overlap) less the clearance, or the signed smallest
+    singular value of Q less the certified bound (c = lambda_min (1 - LAMBDA_RELATIVE_TOLERANCE))."""
+    out = []
+    c = fr(case.lambda_min) * (1 - fr(mccd.LAMBDA_RELATIVE_TOLERANCE))
+    r_nfz, r_pair = fr(DELTA + EPS), fr(DELTA + DELTA + EPS + EPS)
+    for cond in cert.conditions:
+        kind = str(cond.kind)
+        if kind == "airspace" or not math.isfinite(cond.margin):
+            continue
+        beta = fr(cond.beta_at_min)
+        tri = at(
+            [(fr(x), fr(y)) for x, y in case.frm[cond.cluster]],
+            [(fr(x), fr(y)) for x, y in case.to[cond.cluster]],
+            beta,
+        )
+        if kind == "deformation":
+            t0 = [(fr(x), fr(y)) for x, y in case.initial[cond.cluster]]
+            a, b = t0[1][0] - t0[0][0], t0[2][0] - t0[0][0]
+            cc, d = t0[1][1] - t0[0][1], t0[2][1] - t0[0][1]
+            det0 = a * d - b * cc
+            inv = ((d / det0, -b / det0), (-cc / det0, a / det0))
+            dd = ((tri[1][0] - tri[0][0], tri[2][0] - tri[0][0]), (tri[1][1] - tri[0][1], tri[2][1] - tri[0][1]))
+            q = [[dd[r][0] * inv[0][k] + dd[r][1] * inv[1][k] for k in range(2)] for r in range(2)]
+            det = q[0][0] * q[1][1] - q[0][1] * q[1][0]
+            frob = sum(q[r][k] ** 2 for r in range(2) for k in range(2))
+            # sigma_min^2 = (s - sqrt(s^2 - 4 det^2)) / 2, to 60 digits
+            disc = _sqrt(frob * frob - 4 * det * det)
+            s_dec = _DECIMAL.divide(decimal.Decimal(frob.numerator), decimal.Decimal(frob.denominator))
+            sigma = _DECIMAL.multiply(_DECIMAL.subtract(s_dec, disc), decimal.Decimal("0.5")).sqrt(_DECIMAL)
+            signed = sigma if det >= 0 else -sigma
+            exact = float(signed - _DECIMAL.divide(decimal.Decimal(c.numerator), decimal.Decimal(c.denominator)))
+            # Q's rounding comes from the coordinates times |D0^-1| as well as from |Q| itself.
+            coordinates = max(abs(float(x)) for p in tri for x in p)
+            scale = 1.0 + float(s_dec.sqrt(_DECIMAL)) + coordinates * max(abs(float(x)) for row in inv for x in row)
+        else:
+            if kind == "nfz":
+                other = [(fr(x), fr(y)) for x, y in case.nfzs[cond.other]]
+                r = r_nfz
+            else:
+                other = at(
+                    [(fr(x), fr(y)) for x, y in case.frm[cond.other]],
+                    [(fr(x), fr(y)) for x, y in case.to[cond.other]],
+                    beta,
+                )
+                r = r_pair
+            distance = _sqrt(dist_sq(tri, other))
+            exact = float(distance - _DECIMAL.divide(decimal.Decimal(r.numerator), decimal.Decimal(r.denominator)))
+            scale = 1.0 + max(abs(float(x)) for p in tri + other for x in p)
+        out.append(MarginError(kind, cond.margin, cond.margin_lower, exact, scale))
+    return out
 
 
 def exact_violation(case: Case, grid: int = 2) -> tuple[bool, dict]:
@@ -293,13 +377,20 @@ class Tally:
     false_valid: int = 0
     asymmetric: int = 0
     inconsistent: int = 0
+    margins_checked: int = 0
+    worst_margin_error: float = 0.0  # m (lambda for deformation), against the exact slack at beta_at_min
+    worst_relative_margin_error: float = 0.0  # the same over the coordinate scale (1 + |largest coordinate|)
+    worst_lower_excess: float = -math.inf  # max(margin_lower - exact): > 0 would be an unsound lower bound
 
 
-def run_suite(n_cases: int, seed: int = 0, exact_every: int = 50, certify_every: int = 1) -> dict[str, Tally]:
+def run_suite(
+    n_cases: int, seed: int = 0, exact_every: int = 50, certify_every: int = 1, margin_every: int = 1
+) -> dict[str, Tally]:
     """n_cases adversarial steps, both directions. The fast predicate runs on every step (symmetry,
     and the exact oracle on every step it says valid); the full certificate, whose margin search
     is ~1000x slower, on every certify_every-th step (symmetry and verdict/margin consistency).
-    The oracle also runs on every exact_every-th step to count the violations planted."""
+    The oracle also runs on every exact_every-th step to count the violations planted, and the
+    certificate's margins are compared with the exact slacks on every margin_every-th certified step."""
     rng = np.random.default_rng(seed)
     tallies: dict[str, Tally] = {g.__name__[4:]: Tally() for g in GENERATORS}
     for i in range(n_cases):
@@ -320,6 +411,12 @@ def run_suite(n_cases: int, seed: int = 0, exact_every: int = 50, certify_every:
             asymmetric = asymmetric or cert.valid != back.valid or (cert.valid and not fast)
             tally.undecided += any(not c.satisfied and not c.decided for c in cert.conditions)
             tally.inconsistent += bool(cert.inconsistency or back.inconsistency)
+            if i % margin_every == 0:
+                for e in margin_errors(case, cert):
+                    tally.margins_checked += 1
+                    tally.worst_margin_error = max(tally.worst_margin_error, e.error)
+                    tally.worst_relative_margin_error = max(tally.worst_relative_margin_error, e.error / e.scale)
+                    tally.worst_lower_excess = max(tally.worst_lower_excess, e.lower_excess)
         tally.asymmetric += asymmetric
         # A false valid needs a "valid" somewhere: the oracle runs on every such step.
         if said_valid or i % exact_every == 0:

@@ -1,9 +1,9 @@
 """Adversarial certifier suite (issue 12) against the exact-arithmetic oracle in certifier_oracle.
 
-Default: 5000 steps, each certified in both directions (1e4 verdicts), the exact oracle on every
-step said valid, symmetry on every step, the full certificate's consistency on every 25th step;
-MCCD_LONG=1 runs 1e6 steps. benchmarks/bench_certifier_adversarial.py
-prints the per-generator table.
+Default: 10^4 steps, each certified in both directions, the exact oracle on every step said
+valid, symmetry on every step; the full certificate (its verdict/margin consistency, and every
+margin against the exact slack at its beta) on every 25th step; MCCD_LONG=1 runs 10^6 steps.
+benchmarks/bench_certifier_adversarial.py prints the per-generator table.
 """
 
 from __future__ import annotations
@@ -16,18 +16,26 @@ import pytest
 import mccd
 from certifier_oracle import GENERATORS, SCALES, Case, checker_for, exact_violation, long_mode, run_suite
 
+#: The margin a certificate reports is the slack at its beta_at_min evaluated in floats: it agrees with
+#: the exact slack there to rounding, a few ulps of the scale (measured worst: ~1e-15 of it).
+MARGIN_RELATIVE_ERROR = 1e-13
+
 
 def _check(tallies):
     for name, t in tallies.items():
         assert t.false_valid == 0, f"{name}: {t.false_valid} false valids"
         assert t.asymmetric == 0, f"{name}: {t.asymmetric} steps certified differently in the two directions"
         assert t.inconsistent == 0, f"{name}: {t.inconsistent} self-inconsistent certificates"
+        assert t.margins_checked > 0, name
+        assert t.worst_relative_margin_error <= MARGIN_RELATIVE_ERROR, f"{name}: margin error {t}"
+        # margin_lower is a proven lower bound: never above the exact slack.
+        assert t.worst_lower_excess <= 0, f"{name}: margin_lower above the exact slack by {t.worst_lower_excess}"
 
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_adversarial_suite(seed):
-    # 2 x 2500 steps, each certified both ways; MCCD_LONG=1: 2 x 500,000.
-    n = 500_000 if long_mode() else 2_500
+    # 2 x 5000 steps, each certified both ways; MCCD_LONG=1: 2 x 500,000.
+    n = 500_000 if long_mode() else 5_000
     tallies = run_suite(n, seed=seed, certify_every=25)
     _check(tallies)
     # The generators do produce both outcomes, so the test can fail.
