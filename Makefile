@@ -9,7 +9,7 @@ JOBS ?= 2
 
 READMEGIF := docs/images/paper_case2_flight.gif
 
-.PHONY: readme-gif run test test-cpp test-python test-no-ompl test-sanitize fuzz lint format stubs docs deps venv install bench clean
+.PHONY: readme-gif run test test-cpp test-python test-long test-no-ompl test-sanitize fuzz lint format stubs docs deps venv install bench clean
 
 run: install
 	$(VENV)/bin/mccd run $(SCENARIO) --out out/$(notdir $(basename $(SCENARIO)))
@@ -52,20 +52,34 @@ test-no-ompl: venv
 test-python: install
 	$(PY) -m pytest -q
 
+# The long suite (docs/testing.md#long-suite), on demand: MCCD_LONG=1 makes the randomised suites
+# bigger: 10^6 adversarial certifier steps against the exact oracle, and the A* differential test
+# on 1,050 brute-forced instances instead of 210.
+test-long: install
+	$(VENV)/bin/cmake -S . -B build/cpp -G Ninja -DMCCD_BUILD_TESTS=ON -DCMAKE_BUILD_TYPE=Release
+	$(VENV)/bin/cmake --build build/cpp -j $(JOBS)
+	cd build/cpp && MCCD_LONG=1 ../../$(VENV)/bin/ctest --output-on-failure -R brute-force
+	MCCD_LONG=1 $(PY) -m pytest -q tests/python/test_certifier_adversarial.py
+
 # ASan + UBSan (docs/testing.md#sanitizers): one CMake build in build/sanitize makes both the C++ tests and
 # the module mccd._core; the Python suite then runs against python/mccd plus that module, staged in
 # build/sanitize/site and put first on PYTHONPATH (the .venv install is not touched). -O1 without NDEBUG:
 # Eigen's bounds asserts stay on. Any UB report fails the run (-fno-sanitize-recover, halt_on_error).
 SAN_DIR := build/sanitize
 SAN_SITE := $(SAN_DIR)/site
-SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined
+# EIGEN_MALLOC_ALREADY_ALIGNED=1: under ASan, Eigen switches to its own offset-pointer aligned malloc,
+# while the (unsanitized) libompl frees Eigen buffers with plain free: the two would disagree on the
+# same template instances (ASan: bad-free in ompl::ProlateHyperspheroid). glibc's malloc is 16-byte
+# aligned on LP64, all that Eigen needs here (no AVX), so both use plain malloc/free.
+SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined \
+  -DEIGEN_MALLOC_ALREADY_ALIGNED=1
 SAN_UBSAN := UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # CPython's allocations are not freed at exit, so leak reports under Python would be noise; the C++ tests keep them.
 # libstdc++ is preloaded too: python is not linked to it, and ASan's __cxa_throw interceptor must find it at
 # start-up (otherwise the first C++ exception aborts with "CHECK failed ... real___cxa_throw"). Reports go to
 # files (pytest's fd capture would swallow the output of a process the sanitizer ends), printed afterwards.
 SAN_REPORTS := $(SAN_DIR)/reports
-SAN_PYENV := UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$(abspath $(SAN_REPORTS))/ubsan \
+SAN_PYENV := MCCD_SANITIZED=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1:log_path=$(abspath $(SAN_REPORTS))/ubsan \
   ASAN_OPTIONS=detect_leaks=0:log_path=$(abspath $(SAN_REPORTS))/asan \
   LD_PRELOAD="$$(gcc -print-file-name=libasan.so) $$(gcc -print-file-name=libstdc++.so)" PYTHONPATH=$(SAN_SITE)
 # The Python tests of the compiled paths: core numerics and bad input, safety, planning (A* and OMPL),

@@ -196,14 +196,17 @@ bool random_instance(test::Rng& rng, int m, Instance& out) {
 }  // namespace
 
 TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instances") {
+  // 210 instances; MCCD_LONG=1 (the long suite, docs/testing.md) compares 1,050.
+  const int scale = test::long_mode() ? 5 : 1;
+  const int want[4] = {0, 150 * scale, 45 * scale, 15 * scale};
   test::Rng rng(424242);
   int compared = 0, infeasible = 0, solved = 0;
   int per_m[4] = {0, 0, 0, 0};
   int attempts = 0;
-  while ((per_m[1] < 150 || per_m[2] < 45 || per_m[3] < 15) && attempts < 30000) {
+  while ((per_m[1] < want[1] || per_m[2] < want[2] || per_m[3] < want[3]) && attempts < 30000 * scale) {
     ++attempts;
     const int m = 1 + attempts % 3;
-    if (per_m[m] >= (m == 1 ? 150 : (m == 2 ? 45 : 15))) continue;
+    if (per_m[m] >= want[m]) continue;
     Instance in;
     if (!random_instance(rng, m, in)) continue;
     const StepChecker checker(in.problem);
@@ -229,13 +232,15 @@ TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instanc
     CHECK(r.waypoints.back() == in.goal);
     for (std::size_t k = 1; k < r.waypoints.size(); ++k)
       CHECK(checker.is_valid_step(r.waypoints[k - 1].data(), r.waypoints[k].data()));
-    // Each acceleration off, and the weaker heuristics: the same optimal cost.
-    for (int variant = 0; variant < 4; ++variant) {
+    // Each acceleration off (OD, move cache, partial expansion), the weaker heuristics, and plain
+    // full expansion (every acceleration off, the weakest heuristic): the same optimal cost.
+    for (int variant = 0; variant < 6; ++variant) {
       PlannerSettings v = s;
-      v.operator_decomposition = variant != 0;
-      v.move_cache = variant != 1;
-      v.heuristic =
-          variant == 2 ? HeuristicKind::Euclidean : (variant == 3 ? HeuristicKind::Lattice : HeuristicKind::Max);
+      v.operator_decomposition = variant != 0 && variant != 4;
+      v.move_cache = variant != 1 && variant != 4;
+      if (variant == 4 || variant == 5) v.partial_expansion_window = 1e9;  // every child at once
+      v.heuristic = variant == 2 || variant == 4 ? HeuristicKind::Euclidean
+                                                 : (variant == 3 ? HeuristicKind::Lattice : HeuristicKind::Max);
       v.diagnose = variant != 3;
       const PlanResult rv = plan_astar(checker, in.grid, in.start, in.goal, v);
       REQUIRE(rv.status == PlanStatus::Solved);
@@ -244,11 +249,11 @@ TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instanc
   }
   MESSAGE("compared " << compared << " instances (" << per_m[1] << ", " << per_m[2] << ", " << per_m[3]
                       << " with 1, 2, 3 clusters): " << solved << " solved, " << infeasible << " infeasible");
-  CHECK(compared >= 200);
-  CHECK(per_m[2] >= 40);
-  CHECK(per_m[3] >= 10);
-  CHECK(solved >= 100);
-  CHECK(infeasible >= 5);
+  CHECK(compared >= 200 * scale);
+  CHECK(per_m[2] >= 40 * scale);
+  CHECK(per_m[3] >= 10 * scale);
+  CHECK(solved >= 100 * scale);
+  CHECK(infeasible >= 5 * scale);
 }
 
 TEST_CASE("sum cost: A* and independence detection equal brute-force uniform-cost search") {

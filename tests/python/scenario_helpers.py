@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import copy
+import os
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -11,6 +12,9 @@ import tomli_w
 
 REPO = Path(__file__).resolve().parents[2]
 SCENARIOS = REPO / "scenarios"
+#: Set by `make test-sanitize`: the module runs under ASan, several times slower, and ASan's
+#: quarantine keeps freed memory resident, so wall-clock budgets and RSS growth mean nothing there.
+SANITIZED = os.environ.get("MCCD_SANITIZED") == "1"
 
 # One cluster translating +40 m in x; one follower at (18, 18); explicit delta so that the
 # clearances are small (NFZ: delta + eps = 0.7 m).

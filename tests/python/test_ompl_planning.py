@@ -13,7 +13,7 @@ import mccd
 from mccd import _core
 from mccd.cli import main
 from mccd.plan_io import read_plan
-from scenario_helpers import SCENARIOS, shifted, tiny, write
+from scenario_helpers import SANITIZED, SCENARIOS, shifted, tiny, write
 
 needs_ompl = pytest.mark.skipif(not mccd.HAVE_OMPL, reason="this build has no OMPL")
 OMPL_PLANNERS = [p for p in mccd.available_planners() if p.startswith("ompl-")]
@@ -239,6 +239,7 @@ print(growth[-1] - growth[0])
 
 
 @needs_ompl
+@pytest.mark.skipif(SANITIZED, reason="ASan's quarantine keeps freed memory resident")
 def test_repeated_aitstar_runs_do_not_keep_their_graphs():
     # OMPL's AITstar::getPlannerData keeps every vertex in a function-static set (about 1.3 MB per
     # 1 s run here when it was called); the planner must not call it.

@@ -15,7 +15,7 @@ import pytest
 import mccd
 from mccd.cli import main
 from mccd.scenario import read_scenario_data
-from scenario_helpers import SCENARIOS
+from scenario_helpers import SANITIZED, SCENARIOS
 
 # The hard scenarios (a 1 s limit always stops them; they take tens of seconds to solve).
 HARD = "four_clusters_square_swap"
@@ -146,6 +146,7 @@ def test_narrow_channel_is_passed_by_deforming(scenarios, moves):
     assert any(inside)
 
 
+@pytest.mark.skipif(SANITIZED, reason="exhausts the lattice within 30 s, not under ASan")
 def test_narrow_channel_rigid_cluster_has_no_plan():
     # lambda_min = 1 forbids any deformation (only rotations): the 30 m triangle cannot pass the channel.
     scenario = _load("narrow_channel", lambda_min=1.0, delta=0.05)
