@@ -3,7 +3,7 @@
 
 Every step is certified both ways (fast predicate and full certificate); the exact-arithmetic
 oracle of tests/python/certifier_oracle.py checks every step said valid. False valids must be 0.
-Writes benchmarks/results/bench_certifier_adversarial.json.
+Writes benchmarks/results/bench_certifier_adversarial_seed<SEED>.json.
 
     python benchmarks/bench_certifier_adversarial.py [--cases 1000000] [--seed 0]
 """
@@ -26,8 +26,8 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--cases", type=int, default=20_000)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--certify-every", type=int, default=10, help="full certificate on every n-th step")
-    parser.add_argument("--margin-every", type=int, default=10, help="margins against exact slacks on every n-th step")
+    parser.add_argument("--certify-every", type=int, default=1, help="full certificate on every n-th step")
+    parser.add_argument("--margin-every", type=int, default=25, help="margins against exact slacks on every n-th step")
     args = parser.parse_args()
     start = time.perf_counter()
     tallies = run_suite(args.cases, seed=args.seed, certify_every=args.certify_every, margin_every=args.margin_every)
@@ -55,7 +55,7 @@ def main() -> int:
     )
     out = Path(__file__).resolve().parent / "results"
     out.mkdir(exist_ok=True)
-    (out / "bench_certifier_adversarial.json").write_text(
+    (out / f"bench_certifier_adversarial_seed{args.seed}.json").write_text(
         json.dumps({"seconds": elapsed, "generators": {k: asdict(v) for k, v in tallies.items()}}, indent=2)
     )
     return 1 if total_false or excess > 0 else 0

@@ -246,9 +246,6 @@ TEST_CASE("issue 12: a step and its reverse get the same verdict") {
     const bool fwd = c.is_valid_step(f.data(), t.data());
     CHECK(fwd == c.is_valid_step(t.data(), f.data()));
     valid += fwd;
-    // The full certificate (its margin search is ~1000x slower) on every 4th step: the Python
-    // adversarial suite certifies 10^4 steps both ways against the exact oracle.
-    if (trial % 4 != 0) continue;
     const StepCertificate cf = c.certify_step(f.data(), t.data()), cb = c.certify_step(t.data(), f.data());
     CHECK(cf.valid == cb.valid);
     CHECK((!cf.valid || fwd));  // the certificate never accepts what the predicate rejects

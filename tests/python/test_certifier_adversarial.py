@@ -1,8 +1,9 @@
 """Adversarial certifier suite (issue 12) against the exact-arithmetic oracle in certifier_oracle.
 
-Default: 10^4 steps, each certified in both directions, the exact oracle on every step said
-valid, symmetry on every step; the full certificate (its verdict/margin consistency, and every
-margin against the exact slack at its beta) on every 25th step; MCCD_LONG=1 runs 10^6 steps.
+Default: 10^4 steps, each certified in both directions by the fast predicate and by the full
+certificate: the exact oracle on every step said valid, symmetry and the certificate's
+verdict/margin consistency on every step, every margin against the exact slack at its beta on
+every 5th; MCCD_LONG=1 runs 10^6 steps (margins on every 25th).
 benchmarks/bench_certifier_adversarial.py prints the per-generator table.
 """
 
@@ -17,8 +18,10 @@ import mccd
 from certifier_oracle import GENERATORS, SCALES, Case, checker_for, exact_violation, long_mode, run_suite
 
 #: The margin a certificate reports is the slack at its beta_at_min evaluated in floats: it agrees with
-#: the exact slack there to rounding, a few ulps of the scale (measured worst: ~1e-15 of it).
-MARGIN_RELATIVE_ERROR = 1e-13
+#: the exact slack there to rounding. Near a contact (a witness beta, where the shapes almost touch)
+#: the distance is the square root of a rounded squared distance, so its error can reach
+#: sqrt(u) times the scale; measured worst 1.3e-11 of the scale, ~1e-15 away from contacts.
+MARGIN_RELATIVE_ERROR = 1e-9
 
 
 def _check(tallies):
@@ -36,7 +39,7 @@ def _check(tallies):
 def test_adversarial_suite(seed):
     # 2 x 5000 steps, each certified both ways; MCCD_LONG=1: 2 x 500,000.
     n = 500_000 if long_mode() else 5_000
-    tallies = run_suite(n, seed=seed, certify_every=25)
+    tallies = run_suite(n, seed=seed, certify_every=1, margin_every=25 if long_mode() else 5)
     _check(tallies)
     # The generators do produce both outcomes, so the test can fail.
     assert sum(t.violations for t in tallies.values()) > 20

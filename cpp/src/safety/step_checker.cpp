@@ -85,10 +85,6 @@ Triangle triangle_at(const Vec2* from3, const Vec2* to3, double beta) {
           from3[2] + beta * (to3[2] - from3[2])};
 }
 
-double max_displacement(const Vec2* from3, const Vec2* to3) {
-  return std::max({(to3[0] - from3[0]).norm(), (to3[1] - from3[1]).norm(), (to3[2] - from3[2]).norm()});
-}
-
 // True when p lies in the closed triangle t (either orientation).
 bool in_closed_triangle(const Vec2& p, const Triangle& t) {
   const double a = orient(t[0], t[1], p), b = orient(t[1], t[2], p), c = orient(t[2], t[0], p);
@@ -171,6 +167,62 @@ double airspace_exit(const Airspace& box, const Vec2& p0, const Vec2& p1) {
   // Step just past the wall so the witness is outside.
   while (beta < 1.0 && box.clearance(p0 + beta * u) >= 0) beta = std::min(1.0, beta + 1e-12);
   return std::isfinite(beta) ? beta : 1.0;
+}
+
+// Whether two moving convex polygons keep distance >= r for every beta: the certified test of
+// the verdicts (swept boxes first), at a clearance chosen by the caller. On failure *witness is a
+// beta of a failing sub-interval (the first one met, not necessarily the earliest).
+bool polygons_keep_clearance(const Vec2* pa0, const Vec2* pa1, int na, const Vec2* pb0, const Vec2* pb1, int nb,
+                             double r, double* witness) {
+  Vec2 lo1 = pa0[0], hi1 = pa0[0], lo2 = pb0[0], hi2 = pb0[0];
+  for (int i = 0; i < na; ++i) {
+    lo1 = lo1.cwiseMin(pa0[i]).cwiseMin(pa1[i]);
+    hi1 = hi1.cwiseMax(pa0[i]).cwiseMax(pa1[i]);
+  }
+  for (int i = 0; i < nb; ++i) {
+    lo2 = lo2.cwiseMin(pb0[i]).cwiseMin(pb1[i]);
+    hi2 = hi2.cwiseMax(pb0[i]).cwiseMax(pb1[i]);
+  }
+  if (boxes_apart(lo1, hi1, lo2, hi2, r)) return true;
+  Failure fail;
+  moving_polygons_clear(pa0, pa1, na, pb0, pb1, nb, r, false, fail);
+  if (fail.failed && witness != nullptr) *witness = fail.beta;
+  return !fail.failed;
+}
+
+// The margin of a clearance condition, slack(beta) = distance(beta) - r, by bisection on the
+// clearance tested with the certified test itself: the largest clearance proven to hold is a
+// lower bound on the smallest distance, as sound as a verdict (the Lipschitz search it replaces
+// needed up to 10^5 distance evaluations per condition, ~1000x the verdict's time). Every failing
+// test's witness is evaluated, so `value` is a distance actually reached (an upper bound on the
+// minimum). `holds_at_r`: the verdict at r itself, already known.
+template <class Slack, class Keeps>
+MinimumBound clearance_margin(const Slack& slack, const Keeps& keeps, double r, bool holds_at_r, double tolerance) {
+  MinimumBound best;
+  const double s0 = slack(0.0), s1 = slack(1.0);
+  best.value = s0 <= s1 ? s0 : s1;
+  best.argmin = s0 <= s1 ? 0.0 : 1.0;
+  // distance >= 0 always; the verdict proved distance >= r when it held.
+  double lo = holds_at_r ? r : 0.0, hi = best.value + r;
+  for (int it = 0; it < 80 && hi - lo > tolerance * (1.0 + hi); ++it) {
+    const double mid = 0.5 * (lo + hi);
+    double witness = -1.0;
+    if (keeps(mid, &witness)) {
+      lo = mid;
+      continue;
+    }
+    hi = mid;
+    if (witness >= 0.0 && witness <= 1.0) {
+      const double v = slack(witness);
+      if (v < best.value) {
+        best.value = v;
+        best.argmin = witness;
+      }
+      hi = std::min(hi, std::max(lo, v + r));
+    }
+  }
+  best.lower = std::min(lo - r, best.value);
+  return best;
 }
 
 }  // namespace
@@ -459,7 +511,9 @@ void StepChecker::fill_margins(ConditionResult& r, const Vec2* from, const Vec2*
         const Triangle tri = triangle_at(f, t, b);
         return convex_polygon_distance(tri.data(), 3, poly.vertices.data(), k) - clearance;
       };
-      set_bound(certified_minimum(g, max_displacement(f, t), kMarginTolerance));
+      const Vec2* q = poly.vertices.data();
+      auto keeps = [&](double rr, double* w) { return polygons_keep_clearance(f, t, 3, q, q, k, rr, w); };
+      set_bound(clearance_margin(g, keeps, clearance, r.satisfied, kMarginTolerance));
       break;
     }
     case ConditionKind::ClusterPair: {
@@ -484,7 +538,8 @@ void StepChecker::fill_margins(ConditionResult& r, const Vec2* from, const Vec2*
         const Triangle ta = triangle_at(f, t, b), tb = triangle_at(f2, t2, b);
         return convex_polygon_distance(ta.data(), 3, tb.data(), 3) - clearance;
       };
-      set_bound(certified_minimum(g, max_displacement(f, t) + max_displacement(f2, t2), kMarginTolerance));
+      auto keeps = [&](double rr, double* w) { return polygons_keep_clearance(f, t, 3, f2, t2, 3, rr, w); };
+      set_bound(clearance_margin(g, keeps, clearance, r.satisfied, kMarginTolerance));
       break;
     }
   }
