@@ -9,6 +9,7 @@ benchmarks/bench_certifier_adversarial.py prints the per-generator table.
 
 from __future__ import annotations
 
+from fractions import Fraction as F
 from pathlib import Path
 
 import numpy as np
@@ -173,3 +174,70 @@ def test_exact_threshold_is_decided_by_one_rule():
         assert ch.is_valid_step(case.frm, case.to)
         accepted += 1
     assert accepted > 150
+
+
+# ---------------------------------------------------------------------------------------------
+# Exact thresholds (issue 12): one rule, lambda1 >= lambda_min (1 - 1e-6), decides every case at
+# the bound, instead of the rounding of the moment.
+
+_START = np.array([[10.0, 10.0], [40.0, 30.0], [10.0, 50.0]])  # paper_case1, cluster 1
+
+
+def _threshold_checker(lambda_min):
+    cluster = mccd.ClusterSafety(_START, lambda_min, 0.2472, 0.5)
+    return mccd.StepChecker(mccd.SafetyProblem(mccd.Airspace(-1e3, 1e3, -1e3, 1e3), [cluster], []))
+
+
+def _grid_triangles_at_half():
+    """Every triangle with leaders on paper_case1's 10 m grid whose lambda1 is 0.5 exactly, found in
+    integer arithmetic: with M = D adj(D0) and d0 = det D0, sigma_min(Q) = 1/2 exactly iff
+    d0^4 - 4 d0^2 |M|^2 + 16 det(M)^2 = 0 with 2 |M|^2 >= d0^2 (the smaller root), det M d0 > 0."""
+    s = _START.astype(np.int64)
+    d = np.array([[s[1, 0] - s[0, 0], s[2, 0] - s[0, 0]], [s[1, 1] - s[0, 1], s[2, 1] - s[0, 1]]])
+    d0 = int(d[0, 0] * d[1, 1] - d[0, 1] * d[1, 0])
+    adj = np.array([[d[1, 1], -d[0, 1]], [-d[1, 0], d[0, 0]]])
+    points = np.array([(x, y) for x in range(0, 111, 10) for y in range(0, 111, 10)], dtype=np.int64)
+    p = points[np.array(np.meshgrid(*[np.arange(len(points))] * 3, indexing="ij")).reshape(3, -1).T]
+    m = np.stack([p[:, 1] - p[:, 0], p[:, 2] - p[:, 0]], axis=2) @ adj
+    det = m[:, 0, 0] * m[:, 1, 1] - m[:, 0, 1] * m[:, 1, 0]
+    fro = (m**2).sum(axis=(1, 2))
+    exact = (d0**4 - 4 * d0**2 * fro + 16 * det**2 == 0) & (2 * fro >= d0**2) & (det * d0 > 0)
+    return p[exact].astype(float)
+
+
+def _violated_from_start(end, samples=100):
+    """The deformation bound (lambda_min = 1/2) fails at one of samples + 1 exact rational betas."""
+    case = Case("threshold", [_START], [], _START[None], end[None], [F(k, samples) for k in range(samples + 1)], 0.5)
+    return exact_violation(case, grid=1)[0]
+
+
+def test_configurations_exactly_at_the_bound_are_all_accepted():
+    # Before: 95 of the trial's 158 such grid triangles accepted, by the luck of rounding.
+    triangles = _grid_triangles_at_half()
+    assert len(triangles) == 2696
+    checker = _threshold_checker(0.5)
+    assert all(checker.is_valid_configuration(t[None]) for t in triangles)
+
+
+def test_steps_to_the_bound_are_accepted_exactly_when_exact_arithmetic_finds_no_violation():
+    # Measured on all 2696: 770 accepted (none violated at 101 exact betas), 1926 rejected (all violated).
+    triangles = _grid_triangles_at_half()[::18]
+    checker = _threshold_checker(0.5)
+    verdicts = [checker.is_valid_step(_START[None], t[None]) for t in triangles]
+    assert 20 < sum(verdicts) < len(triangles) - 20
+    for triangle, valid in zip(triangles, verdicts, strict=True):
+        assert valid != _violated_from_start(triangle), triangle
+
+
+def test_rigid_motions_at_lambda_min_one_are_always_accepted():
+    # Before: the reference configuration rejected 713 of 1990 times, rigid translations accepted 597 of 1985.
+    checker = _threshold_checker(1.0)
+    rng = np.random.default_rng(0)
+    centre = _START.mean(axis=0)
+    for _ in range(300):
+        theta = rng.uniform(-np.pi, np.pi)
+        rotation = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
+        rotated = (_START - centre) @ rotation.T + centre + rng.uniform(-20, 20, 2)
+        assert checker.is_valid_configuration(rotated[None])
+        assert checker.is_valid_step(_START[None], (_START + rng.uniform(-20, 20, 2))[None])
+    assert checker.is_valid_configuration(_START[None])
