@@ -89,7 +89,8 @@ def _slacks(case: Case, beta, num):
     whose sign is the verdict. `num` converts a float input (Fraction for exact, float for the
     prefilter); the same code runs in both arithmetics."""
     m = case.frm.shape[0]
-    c = num(case.lambda_min)
+    # The bound certified (docs/safety.md#deformation-bound), as the float the checker computes.
+    c = num(case.lambda_min * (1 - mccd.LAMBDA_RELATIVE_TOLERANCE))
     r_nfz, r_pair = num(DELTA + EPS), num(DELTA + DELTA + EPS + EPS)
     tris = []
     for j in range(m):
@@ -154,7 +155,7 @@ def margin_errors(case: Case, cert) -> list[MarginError]:
     to 60 digits; 0 when the shapes touch or overlap) less the clearance, or the signed smallest
     singular value of Q less the certified bound (c = lambda_min (1 - LAMBDA_RELATIVE_TOLERANCE))."""
     out = []
-    c = fr(case.lambda_min) * (1 - fr(mccd.LAMBDA_RELATIVE_TOLERANCE))
+    c = fr(case.lambda_min * (1 - mccd.LAMBDA_RELATIVE_TOLERANCE))  # the checker's float bound
     r_nfz, r_pair = fr(DELTA + EPS), fr(DELTA + DELTA + EPS + EPS)
     for cond in cert.conditions:
         kind = str(cond.kind)

@@ -241,3 +241,24 @@ def test_rigid_motions_at_lambda_min_one_are_always_accepted():
         assert checker.is_valid_configuration(rotated[None])
         assert checker.is_valid_step(_START[None], (_START + rng.uniform(-20, 20, 2))[None])
     assert checker.is_valid_configuration(_START[None])
+
+
+@pytest.mark.parametrize("lambda_min", [5e-4, 1e-4])
+def test_a_near_collapse_far_above_a_small_bound_is_decided(lambda_min):
+    # Issue 12 (over-conservative): the triangle turns from +89.95 to -89.95 degrees, so mid-step Q is
+    # cos(89.95 deg) I: lambda1 = 8.7e-4, 1.7x and 8.7x the bound. The quartic is then ~1e-13 of its
+    # largest coefficient, below the old subdivision allowance (1e-12 of it): undecided before.
+    ref = np.array([[0.0, 0.0], [10.0, 0.0], [0.0, 10.0]])
+    phi = np.radians(89.95)
+
+    def turned(angle):
+        return ref @ np.array([[np.cos(angle), -np.sin(angle)], [np.sin(angle), np.cos(angle)]]).T
+
+    cluster = mccd.ClusterSafety(ref, lambda_min, 0.01, 0.01)
+    checker = mccd.StepChecker(mccd.SafetyProblem(mccd.Airspace(-100, 100, -100, 100), [cluster], []))
+    a, b = turned(phi)[None], turned(-phi)[None]
+    assert checker.is_valid_step(a, b) and checker.is_valid_step(b, a)
+    deformation = next(c for c in checker.certify_step(a, b).conditions if c.kind == "deformation")
+    assert deformation.satisfied and deformation.decided
+    bound = lambda_min * (1 - mccd.LAMBDA_RELATIVE_TOLERANCE)
+    assert deformation.margin == pytest.approx(np.cos(phi) - bound, rel=1e-3)

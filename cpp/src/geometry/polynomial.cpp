@@ -12,9 +12,13 @@ using Coeffs = std::array<double, kMaxDegree + 1>;
 
 // Depth 40 halves [0, 1] down to ~1e-12: deeper than any physical contact matters.
 constexpr int kMaxDepth = 40;
-// De Casteljau subdivision rounds each level by at most u times the largest coefficient; over
-// kMaxDepth levels of a quartic that is < 2e-14 of it. This allowance covers it with room.
-constexpr double kRelTol = 1e-12;
+// De Casteljau subdivision: each split computes a child coefficient in at most `degree` rounds of
+// w = 0.5 (w_i + w_i+1); each round adds at most u |w| <= u M (M the root's largest |coefficient|:
+// every exact sub-interval coefficient is a convex combination of the root's) and carries the
+// earlier errors with weights summing to 1. So kMaxDepth levels of a quartic add at most
+// 40 * 4 * u * M = 1.78e-14 M to the root's own error bound; this allowance is 2.2x that. (It was
+// 1e-12, 56x, which left a near-collapse far above a small lambda_min undecided, issue 12.)
+constexpr double kRelTol = 4e-14;
 // Failures are located to this width in beta.
 constexpr double kWitnessResolution = 1e-9;
 // Sub-intervals visited at most; a search that needs more is reported undecided (rejected).
