@@ -16,6 +16,7 @@ add_library(mccd_core STATIC
   src/planning/independence_detection.cpp
   src/planning/infeasibility.cpp
   src/planning/joint_astar.cpp
+  src/planning/lower_bound.cpp
   src/planning/plan_result.cpp
   src/planning/ompl_settings.cpp
   src/core/build_info.cpp

@@ -9,6 +9,7 @@
 #include "mccd/planning/heuristics.hpp"
 #include "mccd/planning/independence_detection.hpp"
 #include "mccd/planning/joint_astar.hpp"
+#include "mccd/planning/lower_bound.hpp"
 #include "test_support.hpp"
 
 using namespace mccd;
@@ -227,6 +228,10 @@ TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instanc
     ++solved;
     REQUIRE(r.status == PlanStatus::Solved);
     CHECK(r.objective == doctest::Approx(oracle.cost).epsilon(1e-12));
+    // The proven lower bounds (lower_bound.hpp) never exceed the optimum.
+    const PlanLowerBounds bounds = plan_lower_bounds(in.problem, in.start, in.goal);
+    CHECK(bounds.straight_line <= bounds.obstacle_aware);
+    CHECK(bounds.best() <= r.objective);
     // Every returned step is re-certified; the plan starts and ends where it must.
     CHECK(r.waypoints.front() == in.start);
     CHECK(r.waypoints.back() == in.goal);
