@@ -11,6 +11,7 @@
 #include "conversions.hpp"
 #include "mccd/planning/independence_detection.hpp"
 #include "mccd/planning/joint_astar.hpp"
+#include "mccd/planning/lower_bound.hpp"
 #include "planner_bindings.hpp"
 #include "str_enum.hpp"
 
@@ -148,6 +149,30 @@ void bind_planning(py::module_& m) {
       py::arg("waypoints"), py_enum::arg("kind", CostKind::Joint),
       "Path cost of waypoints (K, m, 3, 2) (m): 'joint' (P44) sums the steps' Euclidean lengths in the 6m-dimensional "
       "leader space; 'sum' sums every leader's own path length.");
+
+  py::class_<PlanLowerBounds>(
+      m, "PlanLowerBounds", "Proven lower bounds on the cost of every certified plan (docs/planning.md#lower-bounds).")
+      .def_readonly("straight_line", &PlanLowerBounds::straight_line,
+                    "||goal - start|| in the 6m-dimensional leader space (joint), or the sum of leader distances (m)")
+      .def_readonly("obstacle_aware", &PlanLowerBounds::obstacle_aware,
+                    "||d||_2 (joint) or sum d_l (sum), d_l each leader's shortest path around the NFZs inflated "
+                    "by its clearance (m); inf when a goal is unreachable")
+      .def_property_readonly(
+          "leader_distance",
+          [](const PlanLowerBounds& b) {
+            return py::array_t<double>(static_cast<py::ssize_t>(b.leader_distance.size()), b.leader_distance.data());
+          },
+          "d_l per leader, (3m,) (m)")
+      .def_property_readonly("best", &PlanLowerBounds::best, "the tighter of the two (m)");
+  m.def(
+      "plan_lower_bounds",
+      [](const StepChecker& checker, const Array& start, const Array& goal, CostKind kind) {
+        return plan_lower_bounds(checker.problem(), py_conv::to_configuration(start, "start", checker.num_clusters()),
+                                 py_conv::to_configuration(goal, "goal", checker.num_clusters()),
+                                 kind == CostKind::Sum);
+      },
+      py::arg("checker"), py::arg("start"), py::arg("goal"), py_enum::arg("kind", CostKind::Joint),
+      "Lower bounds on the cost ('joint' or 'sum') of any certified plan from start to goal, (m, 3, 2) each.");
 
   // Both planners take the same arguments; the GIL is released while they search.
   using Planner = PlanResult (*)(const StepChecker&, const Grid&, const std::vector<Vec2>&, const std::vector<Vec2>&,

@@ -9,7 +9,7 @@ import enum
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Airspace', 'CERTIFIER_MAX_COORDINATE', 'CheckMode', 'ClusterLayout', 'ClusterMargins', 'ClusterSafety', 'CommunicationWeights', 'ConditionKind', 'ConditionResult', 'ControllerGains', 'ConvexPolygon', 'CostKind', 'DEGENERATE_TRIANGLE_TOLERANCE', 'DesiredTrajectory', 'Diagnosis', 'DiagnosisReason', 'ErrorCode', 'GRAVITY', 'Grid', 'HAVE_OMPL', 'HeuristicKind', 'INPUT_NAMES', 'InvalidInputError', 'LAMBDA_RELATIVE_TOLERANCE', 'MOVE_COUNTS', 'MccdError', 'NotAvailableError', 'NumericalError', 'OMPL_VERSION', 'OmplPlanner', 'OmplSettings', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerSettings', 'QUINTIC_COEFFICIENTS', 'STATE_NAMES', 'SafetyProblem', 'SimResult', 'SimSettings', 'SimSetup', 'StepCertificate', 'StepChecker', 'Theorem3Result', 'acceleration', 'affine_map', 'barycentric', 'communication_weights', 'compute_margins', 'control_inputs', 'convex_polygon_distance', 'degenerate_triangles', 'delta_from_lambda_min', 'feedback_inputs', 'feedback_linearisation_MN', 'hover_state', 'is_anytime', 'is_degenerate_triangle', 'jerk', 'lambda_min_from_delta', 'lattice_follower_count', 'lattice_layout', 'min_follower_edge_distance', 'min_pairwise_distance', 'moving_segment_clears_origin', 'path_cost', 'plan_astar', 'plan_independent_groups', 'plan_ompl', 'point_polygon_distance', 'polar_decomposition', 'quadcopter_rhs', 'quintic', 'simulate', 'singular_values', 'theorem3', 'theorem3_roots', 'thrust_axis']
+__all__: list[str] = ['Airspace', 'CERTIFIER_MAX_COORDINATE', 'CheckMode', 'ClusterLayout', 'ClusterMargins', 'ClusterSafety', 'CommunicationWeights', 'ConditionKind', 'ConditionResult', 'ControllerGains', 'ConvexPolygon', 'CostKind', 'DEGENERATE_TRIANGLE_TOLERANCE', 'DesiredTrajectory', 'Diagnosis', 'DiagnosisReason', 'ErrorCode', 'GRAVITY', 'Grid', 'HAVE_OMPL', 'HeuristicKind', 'INPUT_NAMES', 'InvalidInputError', 'LAMBDA_RELATIVE_TOLERANCE', 'MOVE_COUNTS', 'MccdError', 'NotAvailableError', 'NumericalError', 'OMPL_VERSION', 'OmplPlanner', 'OmplSettings', 'PlanLowerBounds', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerSettings', 'QUINTIC_COEFFICIENTS', 'STATE_NAMES', 'SafetyProblem', 'SimResult', 'SimSettings', 'SimSetup', 'StepCertificate', 'StepChecker', 'Theorem3Result', 'acceleration', 'affine_map', 'barycentric', 'communication_weights', 'compute_margins', 'control_inputs', 'convex_polygon_distance', 'degenerate_triangles', 'delta_from_lambda_min', 'feedback_inputs', 'feedback_linearisation_MN', 'hover_state', 'is_anytime', 'is_degenerate_triangle', 'jerk', 'lambda_min_from_delta', 'lattice_follower_count', 'lattice_layout', 'min_follower_edge_distance', 'min_pairwise_distance', 'moving_segment_clears_origin', 'path_cost', 'plan_astar', 'plan_independent_groups', 'plan_lower_bounds', 'plan_ompl', 'point_polygon_distance', 'polar_decomposition', 'quadcopter_rhs', 'quintic', 'simulate', 'singular_values', 'theorem3', 'theorem3_roots', 'thrust_axis']
 class ErrorCode(enum.StrEnum):
     """
     What rule an input broke, or what went wrong: the code of every mccd exception.
@@ -692,6 +692,30 @@ class PlanResult:
         """
         (K, m, 3, 2) joint configurations, start first (m); empty when not solved
         """
+class PlanLowerBounds:
+    """
+    Proven lower bounds on the cost of every certified plan (docs/planning.md#lower-bounds).
+    """
+    @property
+    def best(self) -> float:
+        """
+        the tighter of the two (m)
+        """
+    @property
+    def leader_distance(self) -> numpy.typing.NDArray[numpy.float64]:
+        """
+        d_l per leader, (3m,) (m)
+        """
+    @property
+    def obstacle_aware(self) -> float:
+        """
+        ||d||_2 (joint) or sum d_l (sum), d_l each leader's shortest path around the NFZs inflated by its clearance (m); inf when a goal is unreachable
+        """
+    @property
+    def straight_line(self) -> float:
+        """
+        ||goal - start|| in the 6m-dimensional leader space (joint), or the sum of leader distances (m)
+        """
 class OmplPlanner(enum.StrEnum):
     """
     The OMPL planners; 'ompl-<name>' on the command line.
@@ -1231,6 +1255,10 @@ def plan_astar(checker: StepChecker, grid: Grid, start: typing.Annotated[numpy.t
 def plan_independent_groups(checker: StepChecker, grid: Grid, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], settings: PlannerSettings, progress: collections.abc.Callable[[PlanStats], bool | None] | None = None) -> PlanResult:
     """
     Independence detection between clusters for cost 'sum' (exact for that additive cost): clusters are planned alone and merged only where their plans conflict. Same arguments and result as plan_astar.
+    """
+def plan_lower_bounds(checker: StepChecker, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], kind: str = ...) -> PlanLowerBounds:
+    """
+    Lower bounds on the cost ('joint' or 'sum') of any certified plan from start to goal, (m, 3, 2) each.
     """
 def plan_ompl(checker: StepChecker, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], settings: OmplSettings = ..., progress: collections.abc.Callable[[PlanStats], bool | None] | None = None) -> PlanResult:
     """
