@@ -13,7 +13,7 @@ from scenario_helpers import SCENARIOS
 @pytest.mark.parametrize("name", ["paper_case1", "paper_case2", "narrow_channel", "three_clusters_crossing"])
 def test_the_bounds_never_exceed_the_optimal_grid_plan(name):
     scenario = mccd.load_scenario(SCENARIOS / f"{name}.toml")
-    bounds = mccd._core.plan_lower_bounds(scenario.step_checker(), scenario.start, scenario.goal)
+    bounds = mccd.plan_lower_bounds(scenario.step_checker(), scenario.start, scenario.goal)
     result = mccd.plan(scenario, time_limit=60)
     assert result.status == mccd.PlanStatus.SOLVED
     assert bounds.straight_line <= bounds.obstacle_aware <= result.objective
@@ -23,18 +23,18 @@ def test_the_bounds_never_exceed_the_optimal_grid_plan(name):
 
 def test_an_nfz_in_the_way_raises_the_bound_above_the_straight_line():
     scenario = mccd.load_scenario(SCENARIOS / "narrow_channel.toml")
-    bounds = mccd._core.plan_lower_bounds(scenario.step_checker(), scenario.start, scenario.goal)
+    bounds = mccd.plan_lower_bounds(scenario.step_checker(), scenario.start, scenario.goal)
     assert bounds.obstacle_aware > bounds.straight_line + 0.5
 
 
 def test_a_walled_goal_has_an_infinite_bound():
     scenario = mccd.load_scenario(SCENARIOS / "infeasible_walled_goal.toml")
-    bounds = mccd._core.plan_lower_bounds(scenario.step_checker(), scenario.start, scenario.goal)
+    bounds = mccd.plan_lower_bounds(scenario.step_checker(), scenario.start, scenario.goal)
     assert math.isinf(bounds.obstacle_aware) and math.isfinite(bounds.straight_line)
 
 
 def test_sum_bound_is_the_sum_of_leader_distances():
     scenario = mccd.load_scenario(SCENARIOS / "paper_case2.toml")
-    bounds = mccd._core.plan_lower_bounds(scenario.step_checker(), scenario.start, scenario.goal, "sum")
+    bounds = mccd.plan_lower_bounds(scenario.step_checker(), scenario.start, scenario.goal, "sum")
     assert bounds.obstacle_aware == pytest.approx(sum(bounds.leader_distance), rel=1e-11)
     assert bounds.obstacle_aware <= mccd.plan(scenario, cost="sum").objective
