@@ -14,17 +14,22 @@ namespace py = pybind11;
 /// The planners' progress argument: progress(stats) -> bool | None, False stops the run.
 using PlannerProgress = py_progress::Callback<py::typing::Optional<bool>(const PlanStats&)>;
 
-/// (K, m, 3, 2) array of a result's waypoints.
-inline py::array_t<double> waypoints_array(const PlanResult& r, int clusters) {
-  py::array_t<double> out({static_cast<py::ssize_t>(r.waypoints.size()), static_cast<py::ssize_t>(clusters),
-                           py::ssize_t{3}, py::ssize_t{2}});
+/// (K, m, 3, 2) array of K joint configurations of 3m leaders each.
+inline py::array_t<double> configurations_array(const std::vector<std::vector<Vec2>>& configs, int clusters) {
+  py::array_t<double> out(
+      {static_cast<py::ssize_t>(configs.size()), static_cast<py::ssize_t>(clusters), py::ssize_t{3}, py::ssize_t{2}});
   double* p = out.mutable_data();
-  for (const auto& cfg : r.waypoints)
+  for (const auto& cfg : configs)
     for (const Vec2& v : cfg) {
       *p++ = v.x();
       *p++ = v.y();
     }
   return out;
+}
+
+/// (K, m, 3, 2) array of a result's waypoints.
+inline py::array_t<double> waypoints_array(const PlanResult& r, int clusters) {
+  return configurations_array(r.waypoints, clusters);
 }
 
 /// (n, 2) array of (time_s, cost) samples.

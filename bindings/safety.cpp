@@ -1,4 +1,5 @@
 #include <pybind11/eigen.h>
+#include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
@@ -106,6 +107,23 @@ void bind_safety(py::module_& m) {
           },
           py::arg("frm"), py::arg("to"),
           "True iff the straight joint step (m, 3, 2) -> (m, 3, 2) is valid for every beta.")
+      .def(
+          "valid_steps",
+          [](const StepChecker& c, const Array& waypoints) {
+            const auto w = py_conv::to_waypoint_list(waypoints, "waypoints");
+            require(w.front().size() == static_cast<std::size_t>(3 * c.num_clusters()), ErrorCode::BadShape,
+                    "waypoints: (K, m, 3, 2) with m = " + std::to_string(c.num_clusters()) + " clusters expected",
+                    at("waypoints"));
+            py::array_t<bool> out(static_cast<py::ssize_t>(w.size() - 1));
+            bool* valid = out.mutable_data();
+            {
+              py::gil_scoped_release release;
+              for (std::size_t k = 0; k + 1 < w.size(); ++k) valid[k] = c.is_valid_step(w[k].data(), w[k + 1].data());
+            }
+            return out;
+          },
+          py::arg("waypoints"),
+          "(K - 1,) bool: whether each straight step of the path (K, m, 3, 2) is valid for every beta.")
       .def(
           "is_valid_configuration",
           [](const StepChecker& c, const Array& cfg) {

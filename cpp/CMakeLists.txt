@@ -43,6 +43,7 @@ if(MCCD_HAVE_OMPL)
   target_sources(mccd_core PRIVATE
     src/planning/ompl/bounded_informed_sampler.cpp
     src/planning/ompl/certified_validity.cpp
+    src/planning/ompl/deformation_sampler.cpp
     src/planning/ompl/log_capture.cpp
     src/planning/ompl/planner_factory.cpp
     src/planning/ompl/run_monitor.cpp

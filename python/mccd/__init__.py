@@ -37,6 +37,7 @@ from mccd._core import (
     NotAvailableError,
     NumericalError,
     OmplPlanner,
+    OmplSampler,
     OmplSettings,
     PlanLowerBounds,
     PlannerSettings,
@@ -67,6 +68,8 @@ from mccd._core import (
     plan_lower_bounds,
     plan_ompl,
     polar_decomposition,
+    sample_ompl_states,
+    simplify_path_ompl,
     singular_values,
     theorem3,
 )
@@ -76,7 +79,8 @@ from mccd.exit_codes import ExitCode
 from mccd.layout import generate_followers, layout_margin
 from mccd.pipeline import RunOutcome, RunStatus, run_pipeline
 from mccd.plan_io import PLAN_FORMAT, Plan, PlanError, plan_cost, plan_from_dict, plan_to_dict, read_plan, write_plan
-from mccd.planning import available_planners, plan, plan_result_to_plan, planner_grid
+from mccd.planning import available_planners, lower_bound, optimality_gap, plan, plan_result_to_plan, planner_grid
+from mccd.refinement import Refinement, RefineSettings, default_seeds, refine, refine_plan
 from mccd.run_dir import Run, load_run
 from mccd.scenario import (
     MAX_GRID_NODES,
@@ -120,6 +124,7 @@ __all__ = [
     "DiagnosisReason",
     "HeuristicKind",
     "OmplPlanner",
+    "OmplSampler",
     "PlanStatus",
     # compiled core: build, geometry, deformation, safety
     "CERTIFIER_MAX_COORDINATE",
@@ -166,6 +171,8 @@ __all__ = [
     "plan_independent_groups",
     "plan_lower_bounds",
     "plan_ompl",
+    "sample_ompl_states",
+    "simplify_path_ompl",
     "ControllerGains",
     "SimSettings",
     "SimSetup",
@@ -201,9 +208,17 @@ __all__ = [
     "verify_plan",
     # planning
     "available_planners",
+    "lower_bound",
+    "optimality_gap",
     "plan",
     "plan_result_to_plan",
     "planner_grid",
+    # refinement off the grid
+    "RefineSettings",
+    "Refinement",
+    "default_seeds",
+    "refine",
+    "refine_plan",
     # simulation, audit, the whole pipeline
     "SIM_FORMAT",
     "SimFileError",

@@ -9,7 +9,7 @@ import enum
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Airspace', 'CERTIFIER_MAX_COORDINATE', 'CheckMode', 'ClusterLayout', 'ClusterMargins', 'ClusterSafety', 'CommunicationWeights', 'ConditionKind', 'ConditionResult', 'ControllerGains', 'ConvexPolygon', 'CostKind', 'DEGENERATE_TRIANGLE_TOLERANCE', 'DesiredTrajectory', 'Diagnosis', 'DiagnosisReason', 'ErrorCode', 'GRAVITY', 'Grid', 'HAVE_OMPL', 'HeuristicKind', 'INPUT_NAMES', 'InvalidInputError', 'LAMBDA_RELATIVE_TOLERANCE', 'MOVE_COUNTS', 'MccdError', 'NotAvailableError', 'NumericalError', 'OMPL_VERSION', 'OmplPlanner', 'OmplSettings', 'PlanLowerBounds', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerSettings', 'QUINTIC_COEFFICIENTS', 'STATE_NAMES', 'SafetyProblem', 'SimResult', 'SimSettings', 'SimSetup', 'StepCertificate', 'StepChecker', 'Theorem3Result', 'acceleration', 'affine_map', 'barycentric', 'communication_weights', 'compute_margins', 'control_inputs', 'convex_polygon_distance', 'degenerate_triangles', 'delta_from_lambda_min', 'feedback_inputs', 'feedback_linearisation_MN', 'hover_state', 'is_anytime', 'is_degenerate_triangle', 'jerk', 'lambda_min_from_delta', 'lattice_follower_count', 'lattice_layout', 'min_follower_edge_distance', 'min_pairwise_distance', 'moving_segment_clears_origin', 'path_cost', 'plan_astar', 'plan_independent_groups', 'plan_lower_bounds', 'plan_ompl', 'point_polygon_distance', 'polar_decomposition', 'quadcopter_rhs', 'quintic', 'simulate', 'singular_values', 'theorem3', 'theorem3_roots', 'thrust_axis']
+__all__: list[str] = ['Airspace', 'CERTIFIER_MAX_COORDINATE', 'CheckMode', 'ClusterLayout', 'ClusterMargins', 'ClusterSafety', 'CommunicationWeights', 'ConditionKind', 'ConditionResult', 'ControllerGains', 'ConvexPolygon', 'CostKind', 'DEGENERATE_TRIANGLE_TOLERANCE', 'DesiredTrajectory', 'Diagnosis', 'DiagnosisReason', 'ErrorCode', 'GRAVITY', 'Grid', 'HAVE_OMPL', 'HeuristicKind', 'INPUT_NAMES', 'InvalidInputError', 'LAMBDA_RELATIVE_TOLERANCE', 'MOVE_COUNTS', 'MccdError', 'NotAvailableError', 'NumericalError', 'OMPL_VERSION', 'OmplPlanner', 'OmplSampler', 'OmplSettings', 'PlanLowerBounds', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerSettings', 'QUINTIC_COEFFICIENTS', 'STATE_NAMES', 'SafetyProblem', 'SimResult', 'SimSettings', 'SimSetup', 'StepCertificate', 'StepChecker', 'Theorem3Result', 'acceleration', 'affine_map', 'barycentric', 'communication_weights', 'compute_margins', 'control_inputs', 'convex_polygon_distance', 'degenerate_triangles', 'delta_from_lambda_min', 'feedback_inputs', 'feedback_linearisation_MN', 'hover_state', 'is_anytime', 'is_degenerate_triangle', 'jerk', 'lambda_min_from_delta', 'lattice_follower_count', 'lattice_layout', 'min_follower_edge_distance', 'min_pairwise_distance', 'moving_segment_clears_origin', 'path_cost', 'plan_astar', 'plan_independent_groups', 'plan_lower_bounds', 'plan_ompl', 'point_polygon_distance', 'polar_decomposition', 'quadcopter_rhs', 'quintic', 'sample_ompl_states', 'simplify_path_ompl', 'simulate', 'singular_values', 'theorem3', 'theorem3_roots', 'thrust_axis']
 class ErrorCode(enum.StrEnum):
     """
     What rule an input broke, or what went wrong: the code of every mccd exception.
@@ -411,6 +411,10 @@ class StepChecker:
         """
         True iff the straight joint step (m, 3, 2) -> (m, 3, 2) is valid for every beta.
         """
+    def valid_steps(self, waypoints: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.bool]:
+        """
+        (K - 1,) bool: whether each straight step of the path (K, m, 3, 2) is valid for every beta.
+        """
     @property
     def num_clusters(self) -> int:
         ...
@@ -726,11 +730,17 @@ class OmplPlanner(enum.StrEnum):
     BITSTAR = 'bitstar'
     AITSTAR = 'aitstar'
     RRTCONNECT = 'rrtconnect'
+class OmplSampler(enum.StrEnum):
+    """
+    How the OMPL planners draw states (OmplSettings.sampler).
+    """
+    UNIFORM = 'uniform'
+    DEFORMATION = 'deformation'
 class OmplSettings:
     """
     Settings of one OMPL run. Fields may be set after construction; plan_ompl validates them.
     """
-    def __init__(self, planner: str = ..., time_limit_s: typing.SupportsFloat | typing.SupportsIndex = 10.0, seed: typing.SupportsInt | typing.SupportsIndex = 1, simplify: bool | None = None, optimality_tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.001, max_memory_mb: typing.SupportsFloat | typing.SupportsIndex = ..., range: typing.SupportsFloat | typing.SupportsIndex = 0.0) -> None:
+    def __init__(self, planner: str = ..., time_limit_s: typing.SupportsFloat | typing.SupportsIndex = 10.0, seed: typing.SupportsInt | typing.SupportsIndex = 1, simplify: bool | None = None, optimality_tolerance: typing.SupportsFloat | typing.SupportsIndex = 0.001, max_memory_mb: typing.SupportsFloat | typing.SupportsIndex = ..., range: typing.SupportsFloat | typing.SupportsIndex = 0.0, sampler: str = ...) -> None:
         """
         Raises InvalidInputError naming the field that breaks a rule.
         """
@@ -767,6 +777,14 @@ class OmplSettings:
         """
     @range.setter
     def range(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def sampler(self) -> OmplSampler:
+        """
+        state sampler: 'deformation' (each cluster a deformed copy of its triangle within the deformation bound) or 'uniform' (every coordinate uniform in the airspace)
+        """
+    @sampler.setter
+    def sampler(self, arg0: str) -> None:
         ...
     @property
     def seed(self) -> int:
@@ -1279,6 +1297,14 @@ def quadcopter_rhs(state: typing.Annotated[numpy.typing.ArrayLike, numpy.float64
 def quintic(tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], duration: typing.SupportsFloat | typing.SupportsIndex = 1.0) -> numpy.typing.NDArray[numpy.float64]:
     """
     beta(s) = 10 s^3 - 15 s^4 + 6 s^5 with s = tau / duration and its time derivatives 1..4 (docs/simulation.md#timing-of-a-step): an array of shape tau.shape + (5,), last axis = derivative order. With duration = 1, tau is s. Raises InvalidInputError unless duration > 0 and tau is finite.
+    """
+def sample_ompl_states(checker: StepChecker, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], sampler: str = ..., count: typing.SupportsInt | typing.SupportsIndex = 1000, seed: typing.SupportsInt | typing.SupportsIndex = 1) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    (count, m, 3, 2) states drawn by the OMPL runs' state sampler ('deformation' or 'uniform') with this seed: what the planners see (repeatable in a fresh process, as a run). Raises NotAvailableError in a build without OMPL.
+    """
+def simplify_path_ompl(checker: StepChecker, waypoints: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], time_limit_s: typing.SupportsFloat | typing.SupportsIndex = 1.0, seed: typing.SupportsInt | typing.SupportsIndex = 1) -> numpy.typing.NDArray[numpy.float64]:
+    """
+    OMPL's PathSimplifier with the certified motion validator on a certified path (K, m, 3, 2), for up to time_limit_s: the refinement's baseline. Every step of the result is certified; never longer than the input.
     """
 def simulate(setup: SimSetup, settings: SimSettings = ..., progress: collections.abc.Callable[[float], None] | None = None) -> SimResult:
     """

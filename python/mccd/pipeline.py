@@ -26,7 +26,8 @@ from mccd.exit_codes import ExitCode
 from mccd.plan_io import Plan, write_plan
 from mccd.planning import ASTAR, OMPL_PREFIX, plan, plan_result_to_plan
 from mccd.planning import Progress as PlanProgress
-from mccd.records import clean, plan_record, scenario_record, simulation_record
+from mccd.records import clean, plan_file_record, plan_record, scenario_record, simulation_record
+from mccd.refinement import default_seeds, refine_plan
 from mccd.render import render_run, rendered_files
 from mccd.run_dir import (
     FIGURES_DIR,
@@ -125,6 +126,7 @@ def run_pipeline(
     safety_factor: float | None = None,
     report: bool = True,
     animation: bool = True,
+    refine: bool = True,
     progress: Progress = True,
     plan_progress: PlanProgress | None = None,
     on_planned: Callable[[], None] | None = None,
@@ -137,9 +139,11 @@ def run_pipeline(
     simulation's (`mccd.simulation.simulate`), ``plan_progress`` the planner's callback
     (`mccd.planning.plan`); ``on_planned`` is called when planning ends (to clear a progress display
     before the simulation's). ``timing_mode``, ``cruise_speed`` and ``safety_factor`` override the
-    scenario's ``[timing]`` (`mccd.step_timing`). Raises InvalidInputError (or another MccdError)
-    for bad input (code ``timing-not-found`` when auto timing finds no timing within its bounds),
-    and, unless ``force``, before planning when Theorem 3 finds a cluster unstable.
+    scenario's ``[timing]`` (`mccd.step_timing`). ``refine`` (joint cost only) shortens the plan
+    off the grid, certified, from it and the default seeds (`mccd.refinement.refine_plan`). Raises
+    InvalidInputError (or another MccdError) for bad input (code ``timing-not-found`` when auto
+    timing finds no timing within its bounds), and, unless ``force``, before planning when Theorem 3
+    finds a cluster unstable.
     """
     timings: dict[str, float] = {}
     clock = time.perf_counter()
@@ -181,6 +185,9 @@ def run_pipeline(
         return outcome
 
     outcome.plan = plan_result_to_plan(scenario, result, planner=planner, moves=moves, cost_kind=cost)
+    if refine and _core.CostKind(cost) == _core.CostKind.JOINT:
+        outcome.plan, _ = refine_plan(scenario, outcome.plan, seeds=default_seeds(scenario))
+        clock = _lap(timings, "refine", clock)
     write_plan(out / PLAN_FILE, outcome.plan)
     clock = _lap(timings, "write_plan", clock)
 
@@ -266,6 +273,8 @@ def _write_summary(outcome: RunOutcome, planner: str, moves: int, cost: str) -> 
         "exit_code": outcome.exit_code,
         "plan": plan_record(result, planner=planner, moves=moves, cost_kind=cost, file=PLAN_FILE, seed=seed),
     }
+    if outcome.plan is not None:  # what plan.json holds: refined or not, with its proven gap
+        summary["plan"].update(plan_file_record(outcome.plan, planner_cost=float(result.cost)))
     if outcome.verification is not None:
         summary["verification"] = outcome.verification.to_dict()
     if outcome.timing is not None:

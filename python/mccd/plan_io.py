@@ -13,7 +13,7 @@ from pathlib import Path
 from typing import Annotated, Any, Literal, cast
 
 import numpy as np
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, field_validator
+from pydantic import BaseModel, ConfigDict, Field, ValidationError, create_model, field_validator, model_validator
 
 from mccd import _core
 from mccd._core import ErrorCode
@@ -64,6 +64,16 @@ PlanStats = create_model(
 )
 
 
+class _Refinement(BaseModel):
+    """``refinement``: how a refined plan was found (``mccd.refinement``)."""
+
+    model_config = ConfigDict(strict=True, extra="allow", allow_inf_nan=False)
+    input_planner: str
+    input_cost: Annotated[float, Field(ge=0)]
+    iterations: Annotated[int, Field(ge=0)]
+    time_s: Annotated[float, Field(ge=0)] = 0.0
+
+
 class _PlanFile(BaseModel):
     model_config = ConfigDict(strict=True, extra="allow", allow_inf_nan=False)
     format: Literal["mccd-plan/1"]
@@ -72,6 +82,10 @@ class _PlanFile(BaseModel):
     moves: int | None = None
     status: str = "solved"
     cost: Annotated[float, Field(ge=0)] | None = None
+    lower_bound: Annotated[float, Field(ge=0)] | None = None
+    gap: Annotated[float, Field(ge=0)] | None = None
+    refined: bool = False
+    refinement: _Refinement | None = None
     waypoints: Annotated[list[Configuration], Field(min_length=1)]
     stats: PlanStats = PlanStats()  # type: ignore[valid-type]  # a model built from the C++ field list
 
@@ -81,6 +95,12 @@ class _PlanFile(BaseModel):
         if value is not None and value not in _core.MOVE_COUNTS:
             raise ValueError(f"moves must be {', '.join(map(str, _core.MOVE_COUNTS))} or null, got {value}")
         return value
+
+    @model_validator(mode="after")
+    def _refined_has_its_record(self) -> _PlanFile:
+        if self.refined != (self.refinement is not None):
+            raise ValueError("refined is true exactly when the plan has a refinement record")
+        return self
 
     @field_validator("waypoints")
     @classmethod
@@ -95,8 +115,12 @@ class _PlanFile(BaseModel):
 class Plan:
     """A plan: ``waypoints`` (K, m, 3, 2) in metres plus its metadata.
 
-    ``cost`` is the P44 path cost the planner reported (None when unknown); ``extra`` holds the
-    file's unknown top-level keys, written back unchanged.
+    ``cost`` is the P44 path cost the planner reported (None when unknown); ``lower_bound`` a proven
+    lower bound on the P44 cost of every certified plan (``mccd.plan_lower_bounds``) and ``gap`` =
+    cost / lower_bound - 1, how far from optimal the plan can be at most (None when unknown).
+    ``refinement`` (when the plan was refined, ``mccd.refinement``): ``input_planner``,
+    ``input_cost``, ``iterations``, ``time_s``. ``extra`` holds the file's unknown top-level keys,
+    written back unchanged.
     """
 
     waypoints: np.ndarray
@@ -107,6 +131,9 @@ class Plan:
     cost: float | None = None
     stats: dict[str, Any] = field(default_factory=dict)
     extra: dict[str, Any] = field(default_factory=dict)
+    lower_bound: float | None = None
+    gap: float | None = None
+    refinement: dict[str, Any] | None = None
 
     def __post_init__(self) -> None:
         waypoints = np.array(self.waypoints, dtype=float)
@@ -116,6 +143,11 @@ class Plan:
             raise PlanError("waypoints must be finite")
         waypoints.setflags(write=False)
         object.__setattr__(self, "waypoints", waypoints)
+
+    @property
+    def refined(self) -> bool:
+        """Whether the waypoints were refined off the planner's path (``mccd.refinement``)."""
+        return self.refinement is not None
 
     @property
     def num_steps(self) -> int:
@@ -157,6 +189,9 @@ def plan_from_dict(data: Any, source: str = "<dict>") -> Plan:
         cost=parsed.cost,
         stats=cast(BaseModel, parsed.stats).model_dump(exclude_unset=True),
         extra=dict(parsed.model_extra or {}),
+        lower_bound=parsed.lower_bound,
+        gap=parsed.gap,
+        refinement=None if parsed.refinement is None else parsed.refinement.model_dump(),
     )
 
 
@@ -172,6 +207,10 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
         "moves": plan.moves,
         "status": plan.status,
         "cost": plan.cost,
+        "lower_bound": plan.lower_bound,
+        "gap": plan.gap,
+        "refined": plan.refined,
+        "refinement": plan.refinement,
         "waypoints": plan.waypoints.tolist(),
         "stats": stats,
     }

@@ -33,7 +33,9 @@ __all__ = [
     "ASTAR",
     "OMPL_PREFIX",
     "available_planners",
+    "lower_bound",
     "ompl_planner_of",
+    "optimality_gap",
     "plan",
     "plan_result_to_plan",
     "planner_grid",
@@ -93,6 +95,7 @@ def plan(
     seed: int | None = None,
     simplify: bool | None = None,
     optimality_tolerance: float | None = None,
+    sampler: str | None = None,
     progress: Progress | Literal[False] | None = None,
 ) -> _core.PlanResult:
     """Plans the scenario's leaders from start to goal; returns a ``_core.PlanResult``.
@@ -100,8 +103,8 @@ def plan(
     ``planner`` is "astar" or an OMPL planner "ompl-<name>" (``available_planners()``). The OMPL
     planners use ``time_limit`` (default: the scenario's, else ``OmplSettings``'), ``seed``
     (ompl::RNG; a run is repeatable in a fresh process), ``simplify`` (None: only RRT-Connect's path
-    is simplified), ``optimality_tolerance`` and ``max_memory_mb``; the grid-only arguments do not
-    apply to them.
+    is simplified), ``optimality_tolerance``, ``sampler`` ("deformation", default, or "uniform") and
+    ``max_memory_mb``; the grid-only arguments do not apply to them.
 
     Unset limits and ``moves`` come from the scenario's ``[planner]`` table, the rest from
     ``PlannerSettings()``. ``cost`` is "joint" (P44, default) or "sum" (leaders' own path lengths);
@@ -133,7 +136,11 @@ def plan(
             raise _core.InvalidInputError(
                 f"{name} must be True or False, got {flag!r}", ErrorCode.INVALID_ARGUMENT, field=name
             )
-    for name, text in (("cost", cost), ("heuristic", "" if heuristic is None else heuristic)):
+    for name, text in (
+        ("cost", cost),
+        ("heuristic", "" if heuristic is None else heuristic),
+        ("sampler", "" if sampler is None else sampler),
+    ):
         if not isinstance(text, str):
             raise _core.InvalidInputError(f"{name} must be a name, got {text!r}", ErrorCode.UNKNOWN_NAME, field=name)
     if progress is False:  # as in simulate(progress=False): no progress reports
@@ -161,6 +168,7 @@ def plan(
             simplify=simplify,
             optimality_tolerance=optimality_tolerance,
             max_memory_mb=max_memory_mb,
+            sampler=sampler,
             progress=progress,
         )
     if planner != ASTAR:
@@ -198,6 +206,7 @@ def _plan_ompl(
     simplify: bool | None,
     optimality_tolerance: float | None,
     max_memory_mb: float | None,
+    sampler: str | None,
     progress: Progress | None,
 ) -> _core.PlanResult:
     spec = scenario.spec.planner
@@ -214,6 +223,8 @@ def _plan_ompl(
     settings.simplify = simplify
     if optimality_tolerance is not None:
         settings.optimality_tolerance = optimality_tolerance
+    if sampler is not None:
+        settings.sampler = sampler
     return _core.plan_ompl(scenario.step_checker(), scenario.start, scenario.goal, settings, progress)
 
 
@@ -235,6 +246,8 @@ def plan_result_to_plan(
         raise _core.InvalidInputError(
             f"no plan to write: the planner ended with status '{result.status}'", ErrorCode.INVALID_ARGUMENT
         )
+    cost = float(result.cost)
+    bound = lower_bound(scenario)
     stats: dict[str, int | float | None] = {
         k: (v if not isinstance(v, float) or math.isfinite(v) else None) for k, v in result.stats.as_dict().items()
     }
@@ -247,7 +260,24 @@ def plan_result_to_plan(
         planner=planner,
         moves=None if planner.startswith(OMPL_PREFIX) else (_core.PlannerSettings().moves if moves is None else moves),
         status=str(result.status),
-        cost=float(result.cost),
+        cost=cost,
         stats=stats,
         extra=extra,
+        lower_bound=bound,
+        gap=optimality_gap(cost, bound),
     )
+
+
+def lower_bound(scenario: Scenario, checker: _core.StepChecker | None = None) -> float:
+    """The best proven lower bound on the joint (P44) cost of any certified plan of the scenario
+    (``plan_lower_bounds(...).best``; inf when a goal is unreachable)."""
+    checker = scenario.step_checker() if checker is None else checker
+    return float(_core.plan_lower_bounds(checker, scenario.start, scenario.goal, _core.CostKind.JOINT).best)
+
+
+def optimality_gap(cost: float, bound: float) -> float | None:
+    """cost / bound - 1: the plan is at most this fraction above the optimum (None without a
+    positive finite bound, e.g. when start = goal)."""
+    if not (bound > 0 and math.isfinite(bound) and math.isfinite(cost)):
+        return None
+    return cost / bound - 1.0

@@ -14,6 +14,7 @@ from typing import Any
 import numpy as np
 
 from mccd import _core
+from mccd.plan_io import Plan
 from mccd.planning import OMPL_PREFIX
 from mccd.scenario import ClusterData, Scenario, ScenarioError
 from mccd.simulation import SimOutput, scenario_hash
@@ -22,6 +23,7 @@ __all__ = [
     "clean",
     "cluster_record",
     "error_record",
+    "plan_file_record",
     "plan_record",
     "scenario_record",
     "simulation_record",
@@ -102,6 +104,21 @@ def plan_record(
         "seed": seed,
         "cost_trace": result.cost_trace.tolist(),  # [seconds since the start, best P44 cost then]
         "notes": list(result.notes),
+    }
+
+
+def plan_file_record(plan: Plan, *, planner_cost: float | None = None) -> dict[str, Any]:
+    """What a written plan file adds to its planner run's record: the plan's cost and steps (after
+    refinement, when refined), the planner's own cost, the proven lower bound and gap, and the
+    refinement record (None when not refined)."""
+    return {
+        "cost": plan.cost,
+        "steps": plan.num_steps,
+        "planner_cost": planner_cost,
+        "lower_bound": plan.lower_bound,
+        "gap": plan.gap,
+        "refined": plan.refined,
+        "refinement": plan.refinement,
     }
 
 

@@ -171,3 +171,49 @@ TEST_CASE("OMPL: the progress callback can stop a run, and the memory limit is r
   CHECK(limited.stats.peak_memory_mb > 2);
   CHECK(limited.stats.time_s < 20);
 }
+
+TEST_CASE("the deformation sampler draws triangles within the deformation bound, the uniform one does not") {
+  const OpenProblem p;
+  const StepChecker checker(p.problem);
+  const auto deformed = sample_ompl_states(checker, p.start, p.goal, OmplSampler::Deformation, 2000, 5);
+  const auto uniform = sample_ompl_states(checker, p.start, p.goal, OmplSampler::Uniform, 2000, 5);
+  REQUIRE(deformed.size() == 2000);
+  int deformed_within = 0, uniform_within = 0;
+  for (std::size_t n = 0; n < deformed.size(); ++n)
+    for (int j = 0; j < checker.num_clusters(); ++j) {
+      const Vec2* d = deformed[n].data() + 3 * j;
+      deformed_within += checker.deformation_ok(j, d, d) ? 1 : 0;
+      CHECK(checker.airspace_ok(d, d));
+      const Vec2* u = uniform[n].data() + 3 * j;
+      uniform_within += checker.deformation_ok(j, u, u) ? 1 : 0;
+    }
+  // Nine samples in ten are deformed copies, within the bound; the tenth is uniform.
+  CHECK(deformed_within >= 0.88 * 4000);
+  CHECK(uniform_within < 0.5 * 4000);
+  CHECK(sample_ompl_states(checker, p.start, p.goal, OmplSampler::Deformation, 3, 5) ==
+        std::vector<std::vector<Vec2>>(deformed.begin(), deformed.begin() + 3));
+  CHECK_THROWS_AS(sample_ompl_states(checker, p.start, p.goal, OmplSampler::Deformation, -1, 5), InvalidInputError);
+}
+
+TEST_CASE("OMPL's path simplifier shortens a certified detour and keeps it certified") {
+  const OpenProblem p;
+  const StepChecker checker(p.problem);
+  // start -> a detour 6 m up -> goal: two certified steps, longer than the straight one.
+  std::vector<Vec2> up = p.start;
+  for (Vec2& v : up) v += Vec2(5, 6);
+  const std::vector<std::vector<Vec2>> detour{p.start, up, p.goal};
+  for (std::size_t k = 1; k < detour.size(); ++k)
+    REQUIRE(checker.is_valid_step(detour[k - 1].data(), detour[k].data()));
+  const auto simplified = simplify_path_ompl(checker, detour, 0.5, 1);
+  REQUIRE(simplified.size() >= 2);
+  CHECK(simplified.front() == p.start);
+  CHECK(simplified.back() == p.goal);
+  for (std::size_t k = 1; k < simplified.size(); ++k)
+    CHECK(checker.is_valid_step(simplified[k - 1].data(), simplified[k].data()));
+  CHECK(joint_path_cost(simplified) < joint_path_cost(detour));
+  CHECK(joint_path_cost(simplified) == doctest::Approx(straight_length(p.start, p.goal)).epsilon(1e-9));
+  // An input that is not certified is refused, not repaired.
+  std::vector<Vec2> outside = p.start;
+  outside[0] = Vec2(-5, 5);
+  CHECK_THROWS_AS(simplify_path_ompl(checker, {p.start, outside, p.goal}, 0.5, 1), InvalidInputError);
+}

@@ -1,4 +1,5 @@
-// A build without OMPL (make test-no-ompl): plan_ompl raises NotAvailableError. Registered only there.
+// A build without OMPL (make test-no-ompl): plan_ompl and the OMPL helpers raise NotAvailableError. Registered only
+// there.
 #include <doctest/doctest.h>
 
 #include "mccd/core/build_info.hpp"
@@ -19,4 +20,7 @@ TEST_CASE("without OMPL, plan_ompl says so") {
   CHECK_FALSE(have_ompl());
   CHECK_THROWS_WITH_AS(plan_ompl(checker, start, goal, OmplSettings{}), doctest::Contains("no OMPL"),
                        NotAvailableError);
+  CHECK_THROWS_WITH_AS(sample_ompl_states(checker, start, goal, OmplSampler::Deformation, 3),
+                       doctest::Contains("no OMPL"), NotAvailableError);
+  CHECK_THROWS_WITH_AS(simplify_path_ompl(checker, {start, goal}), doctest::Contains("no OMPL"), NotAvailableError);
 }

@@ -56,14 +56,19 @@ def test_run_paper_case2_writes_plan_sim_summary_and_report(capsys, tmp_path):
         "deviation <= delta",
         "in leading triangle",
         "audit passed",
-        "certified: 9 step(s)",
+        "certified: 3 step(s)",  # refined (the default of run): the grid plan's 9 steps become 3
+        "refined from astar's 9 step(s)",
     ):
         assert word in out
     summary = json.loads((out_dir / "summary.json").read_text())
     assert summary["format"] == "mccd-run/1" and summary["status"] == "ok" and summary["exit_code"] == 0
     assert summary["scenario"]["name"] == "paper_case2"
-    assert summary["plan"]["status"] == "solved" and summary["plan"]["steps"] == 9
+    assert summary["plan"]["status"] == "solved" and summary["plan"]["steps"] == 3
     assert summary["plan"]["cost"] == pytest.approx(summary["verification"]["cost"])
+    assert summary["plan"]["refined"] is True and summary["plan"]["refinement"]["input_planner"] == "astar"
+    assert summary["plan"]["planner_cost"] == pytest.approx(210.7107, abs=1e-4)  # the grid optimum
+    assert summary["plan"]["lower_bound"] <= summary["plan"]["cost"] < summary["plan"]["planner_cost"]
+    assert 0 <= summary["plan"]["gap"] < 1e-3
     assert summary["plan"]["stats"]["expanded"] > 0
     assert summary["verification"]["certified"] is True
     assert summary["audit"]["passed"] is True
@@ -87,10 +92,10 @@ def test_simulate_then_verify_sim_agree_with_run(capsys, tmp_path):
     sim_path = tmp_path / "again.npz"
     code, out, err = _run(capsys, "simulate", CASE2, "--plan", plan, "--out", sim_path)
     assert code == 0 and err == "" and sim_path.is_file()
-    assert "simulated 36 UAVs for 180 s" in out and "cluster 'cluster1': max deviation" in out
+    assert "simulated 36 UAVs for 60 s" in out and "cluster 'cluster1': max deviation" in out
     code, out, err = _run(capsys, "verify", CASE2, "--plan", plan, "--sim", sim_path)
     assert code == 0 and err == "", out + err
-    assert "certified: 9 step(s)" in out and "audit passed" in out
+    assert "certified: 3 step(s)" in out and "audit passed" in out
     # Deterministic: the separate simulation equals the run's, the printed audit equals the summary's.
     again, first = mccd.load_npz(sim_path), mccd.load_npz(tmp_path / "run" / "sim.npz")
     np.testing.assert_array_equal(again.max_deviation, first.max_deviation)
@@ -100,7 +105,7 @@ def test_simulate_then_verify_sim_agree_with_run(capsys, tmp_path):
 
 def test_short_steps_fail_the_audit_exit_1(capsys, tmp_path):
     scenario = _short_steps(tmp_path)
-    code, out, err = _run(capsys, "run", scenario, "--out", tmp_path / "run", "--no-report")
+    code, out, err = _run(capsys, "run", scenario, "--out", tmp_path / "run", "--no-report", "--no-refine")
     assert code == 1, out + err
     assert "audit FAILED" in out and "certified: 9 step(s)" in out  # the plan itself is fine
     assert re.search(r"cluster 'cluster1': max deviation [0-9.]+ .*FAILED first at t = ", out)

@@ -22,7 +22,9 @@ SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
 SCENARIO = SCENARIOS / "paper_case1.toml"
 
 #: Plan stats measured by the clock, not counted: the only fields allowed to differ between runs.
-PLAN_TIMINGS = ("time_s", "first_solution_s")
+#: OMPL's peak_memory_mb is the process's RSS sampled on a clock period (RunMonitor::housekeeping):
+#: a loaded machine samples a 1 ms run at another moment.
+PLAN_TIMINGS = ("time_s", "first_solution_s", "peak_memory_mb")
 #: Simulation metadata measured by the clock.
 SIM_TIMINGS = ("wall_time_s",)
 

@@ -63,7 +63,20 @@ def test_round_trip_is_exact_and_byte_identical(tmp_path):
     assert first.read_bytes() == second.read_bytes()
     data = json.loads(first.read_text())
     assert data["format"] == "mccd-plan/1" and data["waypoints"][0][1][2] == [70.125, 30.125]
-    assert list(data)[:8] == ["format", "scenario", "planner", "moves", "status", "cost", "waypoints", "stats"]
+    assert list(data)[:12] == [
+        "format",
+        "scenario",
+        "planner",
+        "moves",
+        "status",
+        "cost",
+        "lower_bound",
+        "gap",
+        "refined",
+        "refinement",
+        "waypoints",
+        "stats",
+    ]
 
 
 def test_extra_keys_are_allowed(tmp_path):

@@ -176,6 +176,17 @@ def add_timing_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def add_refine_option(parser: argparse.ArgumentParser, *, default: bool) -> None:
+    """--refine / --no-refine: certified convex refinement off the grid (docs/planning.md#refinement)."""
+    parser.add_argument(
+        "--refine",
+        action=argparse.BooleanOptionalAction,
+        default=default,
+        help="shorten the plan off the grid by certified convex refinement, from it, the sum-cost grid plan "
+        f"and the straight line; joint cost only (default: {'on' if default else 'off'})",
+    )
+
+
 def add_render_options(parser: argparse.ArgumentParser) -> None:
     """--no-animation: what run and report share (the animation is the slowest rendering stage)."""
     parser.add_argument(

@@ -14,16 +14,19 @@ from mccd.cli.json_output import PLAN_RESULT_FORMAT, add_json_option, emit
 from mccd.cli.options import (
     Subparsers,
     add_planner_options,
+    add_refine_option,
     command,
     non_negative_float,
     positive_float,
     positive_int,
 )
+from mccd.cli.printing import plan_line
 from mccd.cli.progress import add_progress_option, plan_progress, progress_wanted
 from mccd.exit_codes import ExitCode, for_plan_status
-from mccd.plan_io import write_plan
+from mccd.plan_io import Plan, write_plan
 from mccd.planning import OMPL_PREFIX, plan, plan_result_to_plan
-from mccd.records import plan_record, scenario_record
+from mccd.records import plan_file_record, plan_record, scenario_record
+from mccd.refinement import default_seeds, refine_plan
 from mccd.scenario import load_scenario
 
 __all__ = ["register"]
@@ -33,6 +36,7 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
     parser = command(sub, "plan", "plan the leaders (optimal grid A*, or an OMPL planner)")
     parser.add_argument("--out", required=True, metavar="PLAN.json", help="where to write the plan (mccd-plan/1)")
     add_planner_options(parser)
+    add_refine_option(parser, default=False)
     parser.add_argument(
         "--max-expansions",
         type=positive_int,
@@ -64,6 +68,13 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
         help="stop once the cost is within TOL of the straight-line lower bound (0: whole budget; "
         f"default: {ompl_defaults.optimality_tolerance:g})",
     )
+    ompl.add_argument(
+        "--sampler",
+        choices=list(_core.OmplSampler),
+        default=None,
+        help="state sampler: deformation (each cluster a deformed copy of its triangle within the deformation "
+        f"bound) or uniform (every coordinate uniform); default: {ompl_defaults.sampler}",
+    )
     add_progress_option(parser)
     add_json_option(parser, PLAN_RESULT_FORMAT)
     parser.set_defaults(handler=_plan)
@@ -87,18 +98,24 @@ def _plan(args: argparse.Namespace, console: Console) -> int:
             seed=args.seed,
             simplify=args.simplify,
             optimality_tolerance=args.optimality_tolerance,
+            sampler=args.sampler,
             progress=progress,
         )
     code = ExitCode.OK if result.solved else for_plan_status(result.status)
+    plan_file = None
     if result.solved:
         plan_file = plan_result_to_plan(
             scenario, result, planner=args.planner, moves=moves, cost_kind=args.cost, seed=seed
         )
+        if args.refine and _core.CostKind(args.cost) == _core.CostKind.JOINT:
+            plan_file, _ = refine_plan(scenario, plan_file, seeds=default_seeds(scenario))
         write_plan(args.out, plan_file)
     if args.json:
         for note in result.notes:
             print(f"note: {note}", file=sys.stderr)
         record = plan_record(result, planner=args.planner, moves=moves, cost_kind=args.cost, file=args.out, seed=seed)
+        if plan_file is not None:
+            record.update(plan_file_record(plan_file, planner_cost=float(result.cost)))
         emit(
             {
                 "format": PLAN_RESULT_FORMAT,
@@ -108,11 +125,13 @@ def _plan(args: argparse.Namespace, console: Console) -> int:
             }
         )
         return code
-    _print_result(result, args, seed, console)
+    _print_result(result, plan_file, args, seed, console)
     return code
 
 
-def _print_result(result: _core.PlanResult, args: argparse.Namespace, seed: int | None, console: Console) -> None:
+def _print_result(
+    result: _core.PlanResult, plan_file: Plan | None, args: argparse.Namespace, seed: int | None, console: Console
+) -> None:
     s = result.stats
     if seed is not None:
         first = "no plan" if math.isnan(s.first_solution_s) else f"first plan at {s.first_solution_s:.3f} s"
@@ -129,11 +148,9 @@ def _print_result(result: _core.PlanResult, args: argparse.Namespace, seed: int 
             f"{result.status}: expanded {s.expanded}, generated {s.generated}, "
             f"{s.step_checks} step certificates, {s.time_s:.3f} s, peak {s.peak_memory_mb:.1f} MB"
         )
-    if not result.solved:
+    if plan_file is None:
         if result.diagnosis.message:
             console.print(f"  {result.diagnosis.message}", markup=False, soft_wrap=True)
         return
-    console.print(
-        f"plan: {len(result.waypoints) - 1} step(s), cost {result.cost:.6g} (P44), "
-        f"objective {result.objective:.6g} ({args.cost}) -> {args.out}"
-    )
+    objective = "" if plan_file.refined else f", objective {result.objective:.6g} ({args.cost})"
+    console.print(plan_line(plan_file, result) + f"{objective} -> {args.out}", markup=False, soft_wrap=True)

@@ -7,8 +7,9 @@ import sys
 from rich.console import Console
 from rich.table import Table
 
-from mccd._core import CheckMode
+from mccd._core import CheckMode, PlanResult
 from mccd.audit import AuditCheckKind, AuditResult
+from mccd.plan_io import Plan
 from mccd.scenario import Scenario
 from mccd.simulation import SimOutput
 from mccd.tables import AUDIT_COLUMNS, MARGINS_COLUMNS, audit_rows, margins_rows
@@ -18,6 +19,7 @@ from mccd.verify import PAPER_MODE_NOTE, PlanVerification
 __all__ = [
     "audit_table",
     "margins_table",
+    "plan_line",
     "print_audit",
     "print_summary",
     "print_verification",
@@ -35,6 +37,23 @@ def margins_table(scenario: Scenario) -> Table:
     for row in margins_rows(scenario):
         table.add_row(*row)
     return table
+
+
+def plan_line(plan: Plan, result: PlanResult) -> str:
+    """ "plan: K step(s), cost C (P44), lower bound B, gap G %", with the refinement when there was one."""
+    line = f"plan: {plan.num_steps} step(s), cost {plan.cost:.6g} (P44)"
+    if plan.lower_bound is not None:
+        line += f", lower bound {plan.lower_bound:.6g}"
+    if plan.gap is not None:
+        line += f", gap {100 * plan.gap:.3g} %"
+    if plan.refinement is not None:
+        r = plan.refinement
+        seed = "" if r["seed"] == r["input_planner"] else f", from the {r['seed']} plan"
+        line += (
+            f"; refined from {r['input_planner']}'s {len(result.waypoints) - 1} step(s), cost "
+            f"{r['input_cost']:.6g}{seed} ({r['iterations']} convex programs, {r['time_s']:.3f} s)"
+        )
+    return line
 
 
 def print_summary(scenario: Scenario, console: Console) -> None:

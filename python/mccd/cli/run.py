@@ -10,12 +10,13 @@ from rich.console import Console
 from mccd.cli.options import (
     Subparsers,
     add_planner_options,
+    add_refine_option,
     add_render_options,
     add_sim_options,
     add_timing_options,
     command,
 )
-from mccd.cli.printing import print_audit, print_summary, print_verification, sim_line, timing_line
+from mccd.cli.printing import plan_line, print_audit, print_summary, print_verification, sim_line, timing_line
 from mccd.cli.progress import add_progress_option, plan_progress, progress_wanted
 from mccd.pipeline import run_pipeline
 from mccd.render import RENDER_STAGES
@@ -43,6 +44,7 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
         f"{FLIGHT_VIEW_FILE}, {FIGURES_DIR}/)",
     )
     add_planner_options(parser)
+    add_refine_option(parser, default=True)
     add_sim_options(parser)
     add_timing_options(parser)
     add_progress_option(parser)
@@ -75,6 +77,7 @@ def _run(args: argparse.Namespace, console: Console) -> int:
             safety_factor=args.safety_factor,
             report=not args.no_report,
             animation=not args.no_animation,
+            refine=args.refine,
             progress=show,
             plan_progress=display,
             on_planned=display.close if display is not None else None,
@@ -90,9 +93,7 @@ def _run(args: argparse.Namespace, console: Console) -> int:
         console.print(f"no plan; summary -> {out / SUMMARY_FILE}", markup=False)
         _print_report(outcome.timings, out, console)
         return outcome.exit_code
-    console.print(
-        f"plan: {outcome.plan.num_steps} step(s), cost {result.cost:.6g} (P44) -> {out / PLAN_FILE}", markup=False
-    )
+    console.print(plan_line(outcome.plan, result) + f" -> {out / PLAN_FILE}", markup=False, soft_wrap=True)
     assert outcome.sim is not None and outcome.verification is not None and outcome.audit is not None
     assert outcome.timing is not None
     console.print(timing_line(outcome.timing), markup=False, soft_wrap=True)

@@ -40,6 +40,24 @@ struct EnumNames<OmplPlanner> {
        {OmplPlanner::RrtConnect, "rrtconnect"}}};
 };
 
+/// How the OMPL planners draw states of the joint leader space.
+enum class OmplSampler {
+  /// Every leader coordinate uniform in the airspace (OMPL's default): almost every sample breaks
+  /// the deformation bound or a clearance once there are a few clusters.
+  Uniform,
+  /// Per cluster: a centroid in the airspace, a rotation, and a stretch U with eigenvalues in
+  /// [lambda_min, max(2 - lambda_min, the start's and goal's)] along a random axis, applied to the
+  /// cluster's reference triangle, which then meets the deformation bound by construction; one
+  /// sample in ten is Uniform, so the support is still the whole space (docs/planning.md#ompl-planners).
+  Deformation,
+};
+template <>
+struct EnumNames<OmplSampler> {
+  static constexpr const char* what = "ompl sampler";
+  static constexpr std::array<std::pair<OmplSampler, const char*>, 2> items{
+      {{OmplSampler::Uniform, "uniform"}, {OmplSampler::Deformation, "deformation"}}};
+};
+
 /// True for the planners that keep improving their plan until the budget ends; RRT-Connect stops at
 /// its first plan (and is then simplified by default), so its result depends on the budget.
 constexpr bool is_anytime(OmplPlanner planner) { return planner != OmplPlanner::RrtConnect; }
@@ -63,6 +81,8 @@ struct OmplSettings {
   /// Longest tree edge of the RRT family (m in R^{6m}); 0 keeps OMPL's default (a fifth of the
   /// space's extent). The other planners have no such parameter and ignore it.
   double range = 0;
+  /// The state sampler of every planner (informed samplers use it until the first plan).
+  OmplSampler sampler = OmplSampler::Deformation;
   /// Throws InvalidInputError naming the field.
   void validate() const;
   /// Whether this run simplifies: `simplify`, or when unset, !is_anytime(planner).
@@ -77,5 +97,21 @@ struct OmplSettings {
 /// stops the run.
 PlanResult plan_ompl(const StepChecker& checker, const std::vector<Vec2>& start, const std::vector<Vec2>& goal,
                      const OmplSettings& settings, const ProgressCallback& progress = {});
+
+/// OMPL's PathSimplifier (shortcutting, B-spline smoothing, vertex collapsing) on a certified path of
+/// waypoints (3m leaders each), with the OMPL runs' certified motion validator, for up to
+/// `time_limit_s`: a baseline for the convex refinement (docs/planning.md#refinement). The result
+/// starts and ends at the same configurations, every step re-certified; a simplified path that
+/// does not certify, or is not shorter, gives the input back. Throws InvalidInputError for an
+/// input that is not certified, NotAvailableError without OMPL.
+std::vector<std::vector<Vec2>> simplify_path_ompl(const StepChecker& checker,
+                                                  const std::vector<std::vector<Vec2>>& waypoints,
+                                                  double time_limit_s = 1.0, std::int64_t seed = 1);
+
+/// `count` states drawn by the sampler a run with `sampler` and `seed` uses (3m leaders each): what
+/// the planners see, for tests and plots. Throws NotAvailableError without OMPL.
+std::vector<std::vector<Vec2>> sample_ompl_states(const StepChecker& checker, const std::vector<Vec2>& start,
+                                                  const std::vector<Vec2>& goal, OmplSampler sampler, int count,
+                                                  std::int64_t seed = 1);
 
 }  // namespace mccd

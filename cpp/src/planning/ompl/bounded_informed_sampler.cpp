@@ -5,6 +5,7 @@
 #include <ompl/base/samplers/informed/PathLengthDirectInfSampler.h>
 
 #include <algorithm>
+#include <cmath>
 #include <utility>
 
 namespace mccd::ompl_detail {
@@ -18,10 +19,15 @@ class BoundedInformedSampler final : public ob::InformedSampler {
   BoundedInformedSampler(const ob::ProblemDefinitionPtr& pdef, unsigned attempts, std::function<bool()> stopped)
       : ob::InformedSampler(pdef, attempts),
         direct_(std::make_shared<ob::PathLengthDirectInfSampler>(pdef, attempts)),
-        uniform_(space_->allocDefaultStateSampler()),
+        uniform_(space_->allocStateSampler()),  // the run's sampler (OmplSettings::sampler)
         stopped_(std::move(stopped)) {}
 
   bool sampleUniform(ob::State* state, const ob::Cost& maxCost) override {
+    // Before a first plan there is nothing to inform: the run's own sampler, not OMPL's uniform one.
+    if (!stopped_() && !std::isfinite(maxCost.value())) {
+      uniform_->sampleUniform(state);
+      return true;
+    }
     if (!stopped_() && direct_->sampleUniform(state, maxCost)) return true;
     return fall_back(state);
   }

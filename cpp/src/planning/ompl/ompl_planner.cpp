@@ -16,6 +16,7 @@
 
 #include "bounded_informed_sampler.hpp"
 #include "certified_validity.hpp"
+#include "deformation_sampler.hpp"
 #include "leader_state.hpp"
 #include "log_capture.hpp"
 #include "mccd/core/errors.hpp"
@@ -48,7 +49,9 @@ void require_configuration(const std::vector<Vec2>& config, std::size_t leaders,
             at(what, static_cast<int>(i)));
 }
 
-ob::SpaceInformationPtr leader_space(const StepChecker& checker, ompl_detail::CheckCounters& counters) {
+ob::SpaceInformationPtr leader_space(const StepChecker& checker, const OmplSettings& settings,
+                                     const std::vector<Vec2>& start, const std::vector<Vec2>& goal,
+                                     ompl_detail::CheckCounters& counters) {
   const unsigned dim = static_cast<unsigned>(6 * checker.num_clusters());
   auto space = std::make_shared<ob::RealVectorStateSpace>(dim);
   const Airspace& a = checker.problem().airspace;
@@ -60,6 +63,10 @@ ob::SpaceInformationPtr leader_space(const StepChecker& checker, ompl_detail::Ch
     bounds.setHigh(i + 1, a.ymax);
   }
   space->setBounds(bounds);
+  if (settings.sampler == OmplSampler::Deformation)  // every planner's samples, informed ones until a first plan
+    space->setStateSamplerAllocator([&checker, start, goal](const ob::StateSpace* s) -> ob::StateSamplerPtr {
+      return std::make_shared<ompl_detail::DeformationSampler>(s, checker, start, goal);
+    });
   auto si = std::make_shared<ob::SpaceInformation>(space);
   si->setStateValidityChecker(std::make_shared<ompl_detail::CertifiedStateValidity>(si, checker, counters));
   si->setMotionValidator(std::make_shared<ompl_detail::CertifiedMotionValidator>(si, checker, counters));
@@ -120,6 +127,74 @@ std::vector<std::vector<Vec2>> certified_waypoints(const StepChecker& checker, c
 
 }  // namespace
 
+std::vector<std::vector<Vec2>> simplify_path_ompl(const StepChecker& checker,
+                                                  const std::vector<std::vector<Vec2>>& waypoints, double time_limit_s,
+                                                  std::int64_t seed) {
+  const std::size_t leaders = static_cast<std::size_t>(3 * checker.num_clusters());
+  require(!waypoints.empty(), ErrorCode::BadShape, "simplify_path_ompl: no waypoints", at("waypoints"));
+  for (const std::vector<Vec2>& w : waypoints) require_configuration(w, leaders, "waypoints");
+  for (std::size_t k = 1; k < waypoints.size(); ++k)
+    require(checker.is_valid_step(waypoints[k - 1].data(), waypoints[k].data()), ErrorCode::InvalidArgument,
+            "simplify_path_ompl: step " + std::to_string(k) + " of the input is not certified", at("waypoints"));
+  OmplSettings settings;
+  settings.time_limit_s = time_limit_s;
+  settings.seed = seed;
+  settings.sampler = OmplSampler::Uniform;  // the simplifier samples only along the path
+  settings.validate();
+  if (waypoints.size() < 3) return waypoints;
+  std::lock_guard<std::mutex> serialised(run_mutex());
+  ompl_detail::ScopedLogCapture log;
+  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(settings.seed));
+  ompl_detail::CheckCounters counters;
+  const ob::SpaceInformationPtr si = leader_space(checker, settings, waypoints.front(), waypoints.back(), counters);
+  og::PathGeometric path(si);
+  ob::ScopedState<> state(si->getStateSpace());
+  for (const std::vector<Vec2>& w : waypoints) {
+    ompl_detail::from_config(w, state.get());
+    path.append(state.get());
+  }
+  const auto t0 = RunMonitor::Clock::now();
+  const ob::PlannerTerminationCondition ptc([t0, time_limit_s] {
+    return std::chrono::duration<double>(RunMonitor::Clock::now() - t0).count() >= time_limit_s;
+  });
+  og::PathSimplifier simplifier(si);  // no goal: the path keeps its exact last state
+  simplifier.simplify(path, ptc, /*atLeastOnce=*/true);
+  try {
+    std::vector<std::vector<Vec2>> out = certified_waypoints(checker, path, waypoints.front(), waypoints.back());
+    if (joint_path_cost(out) < joint_path_cost(waypoints)) return out;
+  } catch (const NumericalError&) {
+    // A smoothed piece the certified check cannot decide: the input stays the answer.
+  }
+  return waypoints;
+}
+
+std::vector<std::vector<Vec2>> sample_ompl_states(const StepChecker& checker, const std::vector<Vec2>& start,
+                                                  const std::vector<Vec2>& goal, OmplSampler sampler, int count,
+                                                  std::int64_t seed) {
+  const std::size_t leaders = static_cast<std::size_t>(3 * checker.num_clusters());
+  require_configuration(start, leaders, "start");
+  require_configuration(goal, leaders, "goal");
+  require(count >= 0 && count <= 10'000'000, ErrorCode::OutOfRange,
+          "sample_ompl_states: count must be in [0, 10^7], got " + std::to_string(count), at("count"));
+  OmplSettings settings;
+  settings.sampler = sampler;
+  settings.seed = seed;
+  settings.validate();
+  std::lock_guard<std::mutex> serialised(run_mutex());
+  ompl_detail::ScopedLogCapture log;  // OMPL's note that reseeding a used generator is not repeatable
+  ompl::RNG::setSeed(static_cast<std::uint_fast32_t>(settings.seed));
+  ompl_detail::CheckCounters counters;
+  const ob::SpaceInformationPtr si = leader_space(checker, settings, start, goal, counters);
+  const ob::StateSamplerPtr draw = si->allocStateSampler();
+  ob::ScopedState<> state(si->getStateSpace());
+  std::vector<std::vector<Vec2>> out(static_cast<std::size_t>(count), std::vector<Vec2>(leaders));
+  for (std::vector<Vec2>& config : out) {
+    draw->sampleUniform(state.get());
+    ompl_detail::to_config(state.get(), config);
+  }
+  return out;
+}
+
 PlanResult plan_ompl(const StepChecker& checker, const std::vector<Vec2>& start, const std::vector<Vec2>& goal,
                      const OmplSettings& settings, const ProgressCallback& progress) {
   const auto t0 = RunMonitor::Clock::now();
@@ -149,7 +224,7 @@ PlanResult plan_ompl(const StepChecker& checker, const std::vector<Vec2>& start,
   ompl::RNG::setSeed(
       static_cast<std::uint_fast32_t>(settings.seed));  // before any OMPL object draws its generator's seed
   ompl_detail::CheckCounters counters;
-  const ob::SpaceInformationPtr si = leader_space(checker, counters);
+  const ob::SpaceInformationPtr si = leader_space(checker, settings, start, goal, counters);
   ob::ScopedState<> s(si->getStateSpace()), g(si->getStateSpace());
   ompl_detail::from_config(start, s.get());
   ompl_detail::from_config(goal, g.get());
