@@ -80,7 +80,9 @@ def bench(name: str, runs: int, time_limit: float) -> dict[str, Any]:
         "sum_plan_cost": float(total.cost) if total.solved else None,
         "refined_cost": refined.cost,
         "simplified_cost": simplified_cost,
-        "simplified_gap_percent": None if simplified_cost is None else 100 * (simplified_cost / bound - 1),
+        "simplified_gap_percent": None
+        if simplified_cost is None
+        else 100 * float(mccd.optimality_gap(simplified_cost, bound) or math.nan),
         "simplify_s": simplified_s,
         "best_seed": refined.refinement["seed"],
         "lower_bound": refined.lower_bound,

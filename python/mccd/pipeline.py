@@ -27,7 +27,7 @@ from mccd.plan_io import Plan, write_plan
 from mccd.planning import ASTAR, OMPL_PREFIX, plan, plan_result_to_plan
 from mccd.planning import Progress as PlanProgress
 from mccd.records import clean, plan_file_record, plan_record, scenario_record, simulation_record
-from mccd.refinement import default_seeds, refine_plan
+from mccd.refinement import refine_if_joint
 from mccd.render import render_run, rendered_files
 from mccd.run_dir import (
     FIGURES_DIR,
@@ -185,8 +185,8 @@ def run_pipeline(
         return outcome
 
     outcome.plan = plan_result_to_plan(scenario, result, planner=planner, moves=moves, cost_kind=cost)
-    if refine and _core.CostKind(cost) == _core.CostKind.JOINT:
-        outcome.plan, _ = refine_plan(scenario, outcome.plan, seeds=default_seeds(scenario))
+    if refine:
+        outcome.plan = refine_if_joint(scenario, outcome.plan, cost)
         clock = _lap(timings, "refine", clock)
     write_plan(out / PLAN_FILE, outcome.plan)
     clock = _lap(timings, "write_plan", clock)

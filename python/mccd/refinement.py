@@ -43,7 +43,16 @@ from mccd._core import ErrorCode
 from mccd.plan_io import Plan
 from mccd.scenario import Scenario
 
-__all__ = ["STRAIGHT_SEED", "SUM_SEED", "RefineSettings", "Refinement", "default_seeds", "refine", "refine_plan"]
+__all__ = [
+    "STRAIGHT_SEED",
+    "SUM_SEED",
+    "RefineSettings",
+    "Refinement",
+    "default_seeds",
+    "refine",
+    "refine_if_joint",
+    "refine_plan",
+]
 
 
 @dataclass(frozen=True)
@@ -529,6 +538,16 @@ def default_seeds(scenario: Scenario, *, time_limit: float = 2.0) -> list[tuple[
     if result.solved:
         seeds.append((SUM_SEED, np.asarray(result.waypoints)))
     return seeds
+
+
+def refine_if_joint(scenario: Scenario, plan: Plan, cost_kind: str) -> Plan:
+    """``plan`` refined from itself and the default seeds when it optimises the joint (P44) cost
+    (the only cost refinement shortens), else ``plan`` unchanged: what ``mccd run`` and
+    ``mccd plan --refine`` do."""
+    if _core.CostKind(cost_kind) != _core.CostKind.JOINT:
+        return plan
+    refined, _ = refine_plan(scenario, plan, seeds=default_seeds(scenario))
+    return refined
 
 
 def refine_plan(

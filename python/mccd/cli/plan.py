@@ -26,7 +26,7 @@ from mccd.exit_codes import ExitCode, for_plan_status
 from mccd.plan_io import Plan, write_plan
 from mccd.planning import OMPL_PREFIX, plan, plan_result_to_plan
 from mccd.records import plan_file_record, plan_record, scenario_record
-from mccd.refinement import default_seeds, refine_plan
+from mccd.refinement import refine_if_joint
 from mccd.scenario import load_scenario
 
 __all__ = ["register"]
@@ -107,8 +107,8 @@ def _plan(args: argparse.Namespace, console: Console) -> int:
         plan_file = plan_result_to_plan(
             scenario, result, planner=args.planner, moves=moves, cost_kind=args.cost, seed=seed
         )
-        if args.refine and _core.CostKind(args.cost) == _core.CostKind.JOINT:
-            plan_file, _ = refine_plan(scenario, plan_file, seeds=default_seeds(scenario))
+        if args.refine:
+            plan_file = refine_if_joint(scenario, plan_file, args.cost)
         write_plan(args.out, plan_file)
     if args.json:
         for note in result.notes:
