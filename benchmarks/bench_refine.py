@@ -30,15 +30,12 @@ from typing import Any
 import mccd
 from mccd.bench.files import write_csv, write_json
 from mccd.bench.machine import machine_info
+from mccd.bench.planners import SIMPLIFY_BUDGET_S
 from mccd.bench.scenarios import PLANNER_SCENARIOS
 from mccd.refinement import default_seeds, refine_plan
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
-
-
-#: OMPL's PathSimplifier budget on the seed plan (the astar+simplify baseline).
-SIMPLIFY_BUDGET_S = 1.0
 
 
 def _time_target(clusters: int) -> float:

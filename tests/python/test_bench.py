@@ -5,6 +5,7 @@ from __future__ import annotations
 import csv
 import json
 import math
+import re
 from dataclasses import asdict
 from datetime import datetime
 
@@ -22,7 +23,7 @@ from mccd.bench.arena_log import (
 )
 from mccd.bench.benchmark import run_benchmark
 from mccd.bench.budgets import best_cost_at, read_at_budget
-from mccd.bench.planners import resolve_planners
+from mccd.bench.planners import astar_moves, base_planner, is_anytime, resolve_planners, variant
 from mccd.bench.runs import RunRecord, RunSpec, budget_rows, build_runs
 from mccd.bench.summary import reference_costs, summarize
 from mccd.cli import main
@@ -329,7 +330,46 @@ def test_missing_ompl_planner_is_not_available(monkeypatch):
     monkeypatch.setattr(mccd.planning, "available_planners", lambda: ["astar"])
     with pytest.raises(mccd.NotAvailableError, match=r"ompl-bitstar.*available: astar-8, astar-4"):
         resolve_planners("astar,ompl-bitstar")
-    assert resolve_planners("all") == ["astar-8", "astar-4"]
+    # Without OMPL there is no PathSimplifier and no sampler to choose.
+    assert resolve_planners("all") == ["astar-8", "astar-4", "astar-8+refine"]
+    for name in ("astar-8+simplify", "ompl-rrtconnect+uniform"):
+        with pytest.raises(mccd.NotAvailableError, match=rf"'{re.escape(name)}' is not available"):
+            resolve_planners(name)
+
+
+def test_variant_names():
+    assert [base_planner(n) for n in ("astar-8+refine", "ompl-informed-rrtstar+uniform", "astar-4")] == [
+        "astar-8",
+        "ompl-informed-rrtstar",
+        "astar-4",
+    ]
+    assert [variant(n) for n in ("astar-8+refine", "astar-8+simplify", "ompl-prmstar+uniform", "astar-8")] == [
+        "refine",
+        "simplify",
+        "uniform",
+        None,
+    ]
+    assert astar_moves("astar-8+refine") == 8 and astar_moves("ompl-prmstar+uniform") is None
+    assert is_anytime("ompl-prmstar+uniform") and not is_anytime("astar-8+refine")
+    for bad in ("astar-4+refine", "astar-8+uniform", "ompl-rrtstar+refine", "ompl-nope+uniform", "astar-8+"):
+        with pytest.raises(mccd.InvalidInputError, match=rf"unknown planner '{re.escape(bad)}'"):
+            resolve_planners(bad)
+    if mccd.HAVE_OMPL:
+        names = resolve_planners("all")
+        assert names[:4] == ["astar-8", "astar-4", "astar-8+refine", "astar-8+simplify"]
+        assert not any(n.endswith("+uniform") for n in names)
+        assert resolve_planners("ompl-rrtconnect+uniform,ompl-rrtconnect") == [
+            "ompl-rrtconnect+uniform",
+            "ompl-rrtconnect",
+        ]
+        # Anytime planners run once per seed with the largest budget, whatever the sampler.
+        specs = build_runs({"s": "s.toml"}, ["ompl-rrtstar+uniform", "astar-8+refine"], [1.0, 10.0], 2)
+        assert [(s.planner, s.budget_s, s.read_budgets) for s in specs] == [
+            ("ompl-rrtstar+uniform", 10.0, (1.0, 10.0)),
+            ("ompl-rrtstar+uniform", 10.0, (1.0, 10.0)),
+            ("astar-8+refine", 1.0, (1.0,)),
+            ("astar-8+refine", 10.0, (10.0,)),
+        ]
 
 
 # --------------------------------------------------------------------------------------------
@@ -337,7 +377,9 @@ def test_missing_ompl_planner_is_not_available(monkeypatch):
 
 
 def _planners():
-    return ["astar-8", "ompl-rrtconnect"] if mccd.HAVE_OMPL else ["astar-8"]
+    if mccd.HAVE_OMPL:
+        return ["astar-8", "astar-8+refine", "astar-8+simplify", "ompl-rrtconnect", "ompl-rrtconnect+uniform"]
+    return ["astar-8", "astar-8+refine"]
 
 
 @pytest.fixture(scope="module")
@@ -384,13 +426,39 @@ def test_tiny_benchmark_rows_are_consistent(tiny_benchmark):
     assert summary[("astar-8", 1.0)].cost_ratio == 1.0
 
 
+def test_tiny_benchmark_refinement_rows_shorten_the_astar_plan(tiny_benchmark):
+    _, result = tiny_benchmark
+    grid = mccd.plan(mccd.load_scenario(PAPER2), moves=8).cost
+    names = [n for n in _planners() if n.startswith("astar-8+")]
+    rows = [r for r in result.rows if r["planner"] in names]
+    assert {r["planner"] for r in rows} == set(names) and len(rows) == 2 * len(names)
+    for row in rows:
+        # Certified by verify_plan in the worker, shorter than the grid optimum it started from
+        # (paper_case2's A* plan is 10 % above its lower bound), timed with the A*.
+        assert row["solved"] and row["certified"] and row["unsimplified_cost"] == grid
+        assert row["cost"] < 0.95 * grid
+        assert 0 < row["post_process_s"] <= row["time_s"]
+    summary = {(s.planner, s.budget_s): s for s in result.summary}
+    assert "s after the A* plan" in _notes_of(summary[("astar-8+refine", 1.0)])
+
+
+def _notes_of(row):
+    from mccd.bench.summary import markdown_table
+
+    return markdown_table([row]).splitlines()[-1]
+
+
 @pytest.mark.skipif(not mccd.HAVE_OMPL, reason="built without OMPL")
 def test_tiny_benchmark_ompl_rows_are_certified(tiny_benchmark):
     _, result = tiny_benchmark
-    ompl = [r for r in result.rows if r["planner"] == "ompl-rrtconnect"]
-    assert len(ompl) == 4 and {r["seed"] for r in ompl} == {1, 2}
-    assert all(r["certified"] for r in ompl if r["solved"])
-    assert all(not r["derived"] for r in ompl)  # RRT-Connect runs for each budget
+    for planner in ("ompl-rrtconnect", "ompl-rrtconnect+uniform"):
+        ompl = [r for r in result.rows if r["planner"] == planner]
+        assert len(ompl) == 4 and {r["seed"] for r in ompl} == {1, 2}
+        assert all(r["certified"] for r in ompl if r["solved"])
+        assert all(not r["derived"] for r in ompl)  # RRT-Connect runs for each budget
+    # The sampler reaches the planner: same seed, different samples, different paths.
+    by = {(r["planner"], r["seed"], r["budget_s"]): r["cost"] for r in result.rows}
+    assert by[("ompl-rrtconnect", 1, 1.0)] != by[("ompl-rrtconnect+uniform", 1, 1.0)]
 
 
 def test_cli_bench_exit_codes(tmp_path, capsys):

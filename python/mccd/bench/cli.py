@@ -43,7 +43,8 @@ def add_options(parser: argparse.ArgumentParser, *, out_default: str) -> None:
         "--planners",
         default="all",
         metavar="LIST",
-        help="comma list of astar-8, astar-4, astar (both), ompl-<name>, or 'all' (this build's)",
+        help="comma list of astar-8, astar-4, astar (both), astar-8+refine, astar-8+simplify, ompl-<name>, "
+        "ompl-<name>+uniform (the uniform sampler), or 'all' (this build's, without the +uniform ones)",
     )
     parser.add_argument(
         "--budgets",

@@ -22,7 +22,7 @@ from matplotlib.axes import Axes
 
 from mccd.atomic_write import atomic_binary
 from mccd.bench.budgets import best_cost_at
-from mccd.bench.planners import astar_moves
+from mccd.bench.planners import astar_moves, variant
 from mccd.bench.runs import RunRecord
 
 __all__ = ["plot_cost_vs_time", "time_grid"]
@@ -60,7 +60,8 @@ def _plot_astar(ax: Axes, records: Sequence[RunRecord]) -> None:
         if not record.solved:
             continue
         when = record.first_solution_s if math.isfinite(record.first_solution_s) else record.time_s
-        marker = "s" if astar_moves(record.spec.planner) == 8 else "D"
+        # A square for 8 moves, a diamond for 4, a triangle for the refinement rows.
+        marker = "^" if variant(record.spec.planner) else "s" if astar_moves(record.spec.planner) == 8 else "D"
         ax.plot(
             [when],
             [record.cost],

@@ -48,6 +48,7 @@ class SummaryRow:
     memory_median_mb: float | None  # worker peak RSS minus RSS after loading
     planner_peak_median_mb: float | None
     step_checks_median: float | None
+    post_process_median_s: float | None  # a refinement row's time after the A* (included in its time)
     errors: int
     certification_failures: int
 
@@ -104,6 +105,7 @@ def _summary_row(key: tuple[str, str, float], group: list[dict[str, Any]], refer
         memory_median_mb=_median(r["memory_mb"] for r in group),
         planner_peak_median_mb=_median(r["planner_peak_mb"] for r in group),
         step_checks_median=_median(r["step_checks"] for r in group),
+        post_process_median_s=_median(r["post_process_s"] for r in solved),
         errors=sum(r["status"] == "error" for r in group),
         certification_failures=sum(r["certified"] is False for r in group),
     )
@@ -141,6 +143,8 @@ def _notes(row: SummaryRow) -> str:
         notes.append(f"**ERROR: {row.certification_failures} plan(s) NOT certified**")
     if row.errors:
         notes.append(f"**ERROR: {row.errors} run(s) failed**")
+    if row.post_process_median_s is not None:
+        notes.append(f"{_num(row.post_process_median_s, '.3g')} s after the A* plan")
     if row.below_optimum:
         notes.append(f"below the A* optimum: min {row.cost_min:.2f} ({row.below_optimum_pct:.2f} % below)")
     if row.derived:

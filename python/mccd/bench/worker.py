@@ -5,6 +5,10 @@ to one core before it loads the scenario (threads started later, such as PRM*'s 
 inherit the affinity and share that core), loads the scenario, then times the planner call alone.
 The solved plan is re-certified with ``mccd.verify_plan`` after the timed part.
 
+The refinement rows (``astar-8+refine``, ``astar-8+simplify``) time the A* and what follows it
+together: ``time_s`` is the A*'s time plus the post-processing's, the cost trace gains the improved
+plan at that time, and ``unsimplified_cost`` keeps the A*'s cost.
+
 Memory: on Linux the peak-RSS mark is reset (``/proc/self/clear_refs``) once the scenario is loaded,
 so ``memory_mb`` = peak RSS during the call minus the RSS after loading. Elsewhere the lifetime peak
 (``getrusage``) stands in for the peak.
@@ -12,6 +16,7 @@ so ``memory_mb`` = peak RSS during the call minus the RSS after loading. Elsewhe
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 import os
@@ -24,8 +29,18 @@ from typing import Any
 
 import mccd
 from mccd.atomic_write import write_text
-from mccd.bench.planners import ASTAR_MAX_MEMORY_MB, astar_moves
+from mccd.bench.planners import (
+    ASTAR_MAX_MEMORY_MB,
+    REFINE,
+    SIMPLIFY,
+    SIMPLIFY_BUDGET_S,
+    UNIFORM,
+    astar_moves,
+    base_planner,
+    variant,
+)
 from mccd.bench.runs import RunRecord, RunSpec
+from mccd.refinement import refine_if_joint
 
 __all__ = ["execute_run"]
 
@@ -80,14 +95,37 @@ def _call_planner(scenario: mccd.Scenario, spec: RunSpec) -> mccd.PlanResult:
         return mccd.plan(
             scenario, moves=moves, cost=spec.cost, time_limit=spec.budget_s, max_memory_mb=ASTAR_MAX_MEMORY_MB
         )
-    return mccd.plan(scenario, planner=spec.planner, time_limit=spec.budget_s, seed=spec.seed)
+    sampler = mccd.OmplSampler.UNIFORM if variant(spec.planner) == UNIFORM else None
+    return mccd.plan(
+        scenario, planner=base_planner(spec.planner), time_limit=spec.budget_s, seed=spec.seed, sampler=sampler
+    )
 
 
-def _certify(scenario: mccd.Scenario, spec: RunSpec, result: mccd.PlanResult) -> tuple[bool, str]:
-    """verify_plan's verdict on the solved plan and its first violation (empty when certified)."""
-    plan = mccd.plan_result_to_plan(
+def _as_plan(scenario: mccd.Scenario, spec: RunSpec, result: mccd.PlanResult) -> mccd.Plan:
+    return mccd.plan_result_to_plan(
         scenario, result, planner=spec.planner, moves=astar_moves(spec.planner), cost_kind=spec.cost
     )
+
+
+def _post_process(scenario: mccd.Scenario, spec: RunSpec, plan: mccd.Plan) -> mccd.Plan:
+    """A refinement row's plan from the A*'s (module docstring)."""
+    if variant(spec.planner) == REFINE:
+        return refine_if_joint(scenario, plan, spec.cost)
+    waypoints = mccd.simplify_path_ompl(scenario.step_checker(), plan.waypoints, SIMPLIFY_BUDGET_S)
+    return dataclasses.replace(plan, waypoints=waypoints, cost=mccd.plan_cost(waypoints))
+
+
+def _fill_post_processed(record: RunRecord, plan: mccd.Plan, post_s: float) -> None:
+    record.unsimplified_cost = record.cost
+    record.cost = float(plan.cost)
+    record.time_s += post_s
+    record.cost_trace.append([record.time_s, record.cost])
+    record.steps = len(plan.waypoints) - 1
+    record.stats["post_process_s"] = post_s
+
+
+def _certify(scenario: mccd.Scenario, plan: mccd.Plan) -> tuple[bool, str]:
+    """verify_plan's verdict on the solved plan and its first violation (empty when certified)."""
     verdict = mccd.verify_plan(scenario, plan)
     first = verdict.first_violation
     return bool(verdict.valid), "" if first is None else first.describe()
@@ -125,11 +163,19 @@ def execute_run(spec: RunSpec, core: int | None) -> RunRecord:
         _reset_peak_rss()
         start = time.perf_counter()
         result = _call_planner(scenario, spec)
+        post, post_s = None, 0.0
+        if result.solved and variant(spec.planner) in (REFINE, SIMPLIFY):
+            post_began = time.perf_counter()
+            post = _post_process(scenario, spec, _as_plan(scenario, spec, result))
+            post_s = time.perf_counter() - post_began
         record.wall_s = time.perf_counter() - start
         record.memory_mb = max(0.0, _peak_rss_mb() - record.rss_base_mb)
         _fill_from_result(record, result)
+        if post is not None:
+            _fill_post_processed(record, post, post_s)
         if record.solved:
-            record.certified, record.certification = _certify(scenario, spec, result)
+            final = post if post is not None else _as_plan(scenario, spec, result)
+            record.certified, record.certification = _certify(scenario, final)
     except Exception as exc:  # a failed run is a row of the table, not the end of the benchmark
         record.status, record.solved = "error", False
         record.error = f"{type(exc).__name__}: {exc}"
