@@ -526,7 +526,12 @@ SUM_SEED = "astar-sum"
 STRAIGHT_SEED = "straight-line"
 
 
-def default_seeds(scenario: Scenario, *, time_limit: float = 2.0) -> list[tuple[str, np.ndarray]]:
+#: The ``sum``-cost seed's search budget (s): milliseconds where the clusters never meet, but about
+#: 60 s on paper_case1, where a longer budget would only delay ``mccd run``.
+SUM_SEED_TIME_LIMIT_S = 0.25
+
+
+def default_seeds(scenario: Scenario, *, time_limit: float = SUM_SEED_TIME_LIMIT_S) -> list[tuple[str, np.ndarray]]:
     """The extra seeds of ``mccd run``'s refinement: the straight line when it is certified (then it
     is optimal), and the ``sum``-cost grid plan (independence detection, usually milliseconds) when
     it is found within ``time_limit``."""
@@ -535,7 +540,7 @@ def default_seeds(scenario: Scenario, *, time_limit: float = 2.0) -> list[tuple[
     if checker.is_valid_step(scenario.start, scenario.goal):
         seeds.append((STRAIGHT_SEED, np.stack([scenario.start, scenario.goal])))
     result = planning.plan(scenario, cost=_core.CostKind.SUM, time_limit=time_limit)
-    if result.solved:
+    if result.has_plan:
         seeds.append((SUM_SEED, np.asarray(result.waypoints)))
     return seeds
 
