@@ -24,6 +24,7 @@ modes; three clusters < 10 s; four clusters < 60 s; eight sparse clusters < 60 s
 from __future__ import annotations
 
 import argparse
+import math
 import statistics
 import sys
 from pathlib import Path
@@ -69,6 +70,7 @@ FIELDS = [
     "status",
     "cost",
     "objective",
+    "lower_bound",
     "steps",
     "expanded",
     "intermediate_expanded",
@@ -99,12 +101,20 @@ def run_row(path: Path, moves: int, cost_kind: str, runs: int, time_limit: float
     return records
 
 
+def _rounded(value: float | None, digits: int) -> float | None:
+    """``value`` rounded; None for a missing or NaN one (inf stays: no plan exists)."""
+    if value is None or math.isnan(value):
+        return None
+    return value if math.isinf(value) else round(value, digits)
+
+
 def row_of(path: Path, moves: int, cost_kind: str, records: list[RunRecord]) -> dict[str, Any]:
     """The table row of one scenario / move mode / cost from its runs (the last one's counters)."""
     scenario = mccd.load_scenario(path)
     last = records[-1]
     times = [r.wall_s for r in records]
-    solved = last.solved
+    has_plan = last.solved  # solved, or a limit with the best plan found (incumbents)
+    solved = last.status == "solved"
     target = TARGETS.get(path.stem)
     median = statistics.median(times)
     nx, ny = scenario.grid.shape
@@ -115,8 +125,9 @@ def row_of(path: Path, moves: int, cost_kind: str, records: list[RunRecord]) -> 
         "moves": moves,
         "cost_kind": cost_kind,
         "status": last.status if not last.error else f"error: {last.error}",
-        "cost": round(last.cost, 6) if solved else None,
-        "objective": round(last.objective, 6) if solved else None,
+        "cost": round(last.cost, 6) if has_plan else None,
+        "objective": round(last.objective, 6) if has_plan else None,
+        "lower_bound": _rounded(last.stats.get("lower_bound"), 4),
         "steps": last.steps,
         **{
             key: last.stats.get(key)
@@ -142,6 +153,7 @@ def print_table(rows: list[dict[str, Any]]) -> None:
         ("cost_kind", "cost fn"),
         ("status", "status"),
         ("cost", "P44 cost"),
+        ("lower_bound", "bound"),
         ("steps", "steps"),
         ("expanded", "expanded"),
         ("generated", "generated"),

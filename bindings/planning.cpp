@@ -57,7 +57,8 @@ void bind_planning(py::module_& m) {
                               "construction; the planners validate them.")
       .def(py::init([](int moves, CostKind cost, HeuristicKind heuristic, double time_limit_s, long long max_expansions,
                        double max_memory_mb, bool operator_decomposition, bool move_cache, bool diagnose,
-                       double partial_expansion_window) {
+                       double partial_expansion_window, double suboptimality, bool incumbents,
+                       long long incumbent_probe) {
              PlannerSettings s;
              s.moves = parse_move_set(moves);
              s.cost = cost;
@@ -69,6 +70,9 @@ void bind_planning(py::module_& m) {
              s.move_cache = move_cache;
              s.diagnose = diagnose;
              s.partial_expansion_window = partial_expansion_window;
+             s.suboptimality = suboptimality;
+             s.incumbents = incumbents;
+             s.incumbent_probe = incumbent_probe;
              s.validate();
              return s;
            }),
@@ -78,6 +82,8 @@ void bind_planning(py::module_& m) {
            py::arg("operator_decomposition") = defaults.operator_decomposition,
            py::arg("move_cache") = defaults.move_cache, py::arg("diagnose") = defaults.diagnose,
            py::arg("partial_expansion_window") = defaults.partial_expansion_window,
+           py::arg("suboptimality") = defaults.suboptimality, py::arg("incumbents") = defaults.incumbents,
+           py::arg("incumbent_probe") = defaults.incumbent_probe,
            "moves: 8 or 4; cost: 'joint' (P44) or 'sum'; heuristic: 'euclidean' (P42), 'lattice' or 'max'; "
            "max_expansions -1: no limit. Raises InvalidInputError naming the field that breaks a rule.")
       .def_property(
@@ -95,6 +101,13 @@ void bind_planning(py::module_& m) {
                      "run the infeasibility diagnosis (at most a quarter of time_limit_s) first")
       .def_readwrite("partial_expansion_window", &PlannerSettings::partial_expansion_window,
                      "partial expansion window in units of min(dx, dy)")
+      .def_readwrite("suboptimality", &PlannerSettings::suboptimality,
+                     "W >= 1: the plan's cost is at most W x the optimum (1: optimal)")
+      .def_readwrite("incumbents", &PlannerSettings::incumbents,
+                     "joint cost: cheap plans (sum cost, 4 moves) as upper bounds, and the answer when a limit ends "
+                     "the search")
+      .def_readwrite("incumbent_probe", &PlannerSettings::incumbent_probe,
+                     "nodes generated before the incumbent searches first run (then 4x as many, ...)")
       .def("validate", &PlannerSettings::validate, "Raises InvalidInputError naming the field that breaks a rule.");
 
   py::class_<PlanStats> stats(m, "PlanStats", "Effort counters of one planner run; FIELDS lists them.");
@@ -124,6 +137,8 @@ void bind_planning(py::module_& m) {
   py::class_<PlanResult>(m, "PlanResult", "Outcome of a planner run: status, waypoints, cost, statistics.")
       .def_readonly("status", &PlanResult::status)
       .def_property_readonly("solved", [](const PlanResult& r) { return r.status == PlanStatus::Solved; })
+      .def_property_readonly("has_plan", &PlanResult::has_plan,
+                             "a plan is there: solved, or a limit ended the run with the best certified plan it had")
       .def_readonly("cost", &PlanResult::cost, "P44 cost of the waypoints (m)")
       .def_readonly("objective", &PlanResult::objective, "the optimised cost (joint or sum) (m)")
       .def_readonly("stats", &PlanResult::stats)

@@ -483,7 +483,7 @@ class PlannerSettings:
     """
     Grid A* settings; every acceleration can be switched off. Fields may be set after construction; the planners validate them.
     """
-    def __init__(self, moves: typing.SupportsInt | typing.SupportsIndex = 8, cost: str = ..., heuristic: str = ..., time_limit_s: typing.SupportsFloat | typing.SupportsIndex = ..., max_expansions: typing.SupportsInt | typing.SupportsIndex = -1, max_memory_mb: typing.SupportsFloat | typing.SupportsIndex = ..., operator_decomposition: bool = True, move_cache: bool = True, diagnose: bool = True, partial_expansion_window: typing.SupportsFloat | typing.SupportsIndex = 0.5) -> None:
+    def __init__(self, moves: typing.SupportsInt | typing.SupportsIndex = 8, cost: str = ..., heuristic: str = ..., time_limit_s: typing.SupportsFloat | typing.SupportsIndex = ..., max_expansions: typing.SupportsInt | typing.SupportsIndex = -1, max_memory_mb: typing.SupportsFloat | typing.SupportsIndex = ..., operator_decomposition: bool = True, move_cache: bool = True, diagnose: bool = True, partial_expansion_window: typing.SupportsFloat | typing.SupportsIndex = 0.5, suboptimality: typing.SupportsFloat | typing.SupportsIndex = 1.0, incumbents: bool = True, incumbent_probe: typing.SupportsInt | typing.SupportsIndex = 200000) -> None:
         """
         moves: 8 or 4; cost: 'joint' (P44) or 'sum'; heuristic: 'euclidean' (P42), 'lattice' or 'max'; max_expansions -1: no limit. Raises InvalidInputError naming the field that breaks a rule.
         """
@@ -510,6 +510,22 @@ class PlannerSettings:
         ...
     @heuristic.setter
     def heuristic(self, arg0: str) -> None:
+        ...
+    @property
+    def incumbent_probe(self) -> int:
+        """
+        nodes generated before the incumbent searches first run (then 4x as many, ...)
+        """
+    @incumbent_probe.setter
+    def incumbent_probe(self, arg0: typing.SupportsInt | typing.SupportsIndex) -> None:
+        ...
+    @property
+    def incumbents(self) -> bool:
+        """
+        joint cost: cheap plans (sum cost, 4 moves) as upper bounds, and the answer when a limit ends the search
+        """
+    @incumbents.setter
+    def incumbents(self, arg0: bool) -> None:
         ...
     @property
     def max_expansions(self) -> int:
@@ -560,6 +576,14 @@ class PlannerSettings:
     def partial_expansion_window(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
         ...
     @property
+    def suboptimality(self) -> float:
+        """
+        W >= 1: the plan's cost is at most W x the optimum (1: optimal)
+        """
+    @suboptimality.setter
+    def suboptimality(self, arg0: typing.SupportsFloat | typing.SupportsIndex) -> None:
+        ...
+    @property
     def time_limit_s(self) -> float:
         """
         wall-clock budget of the search (s)
@@ -571,7 +595,7 @@ class PlanStats:
     """
     Effort counters of one planner run; FIELDS lists them.
     """
-    FIELDS: typing.ClassVar[tuple[tuple[str, ...], ...]] = (('expanded', 'int', 'full nodes expanded'), ('intermediate_expanded', 'int', 'operator-decomposition node expansions (partial ones included)'), ('reexpanded', 'int', 'later partial expansions of full nodes (the next f layer)'), ('generated', 'int', 'nodes pushed to the open list (OMPL: graph vertices; 0 for AIT*)'), ('reopened', 'int', 'closed full nodes reached again with a smaller cost'), ('step_checks', 'int', 'certified checks computed (per-cluster steps and cluster pairs)'), ('cache_hits', 'int', 'per-cluster move verdicts answered by the cache'), ('configuration_checks', 'int', 'single-configuration validity checks (OMPL state validity)'), ('peak_memory_mb', 'float', "peak of the planner's own data structures (MB; OMPL: growth of the process's RSS)"), ('time_s', 'float', 'wall time of the whole call (s)'), ('first_solution_s', 'float', "seconds from the call's start to the first plan; NaN when none"))
+    FIELDS: typing.ClassVar[tuple[tuple[str, ...], ...]] = (('expanded', 'int', 'full nodes expanded'), ('intermediate_expanded', 'int', 'operator-decomposition node expansions (partial ones included)'), ('reexpanded', 'int', 'later partial expansions of full nodes (the next f layer)'), ('generated', 'int', 'nodes pushed to the open list (OMPL: graph vertices; 0 for AIT*)'), ('reopened', 'int', 'closed full nodes reached again with a smaller cost'), ('step_checks', 'int', 'certified checks computed (per-cluster steps and cluster pairs)'), ('cache_hits', 'int', 'per-cluster move verdicts answered by the cache'), ('configuration_checks', 'int', 'single-configuration validity checks (OMPL state validity)'), ('peak_memory_mb', 'float', "peak of the planner's own data structures (MB; OMPL: growth of the process's RSS)"), ('time_s', 'float', 'wall time of the whole call (s)'), ('first_solution_s', 'float', "seconds from the call's start to the first plan; NaN when none"), ('lower_bound', 'float', "proven lower bound on the optimum of the planner's own problem (grid A*: its moves and cost) when the run ended; inf when no plan exists; NaN when not known (OMPL)"), ('side_expanded', 'int', "nodes expanded by the A*'s side searches (infeasibility diagnosis, incumbents); not in expanded"), ('side_step_checks', 'int', 'certified checks of the side searches; not in step_checks'), ('side_time_s', 'float', 'wall time of the side searches (s), within time_s'))
     def __init__(self) -> None:
         """
         All counters zero (first_solution_s NaN).
@@ -611,6 +635,11 @@ class PlanStats:
         operator-decomposition node expansions (partial ones included)
         """
     @property
+    def lower_bound(self) -> float:
+        """
+        proven lower bound on the optimum of the planner's own problem (grid A*: its moves and cost) when the run ended; inf when no plan exists; NaN when not known (OMPL)
+        """
+    @property
     def peak_memory_mb(self) -> float:
         """
         peak of the planner's own data structures (MB; OMPL: growth of the process's RSS)
@@ -624,6 +653,21 @@ class PlanStats:
     def reopened(self) -> int:
         """
         closed full nodes reached again with a smaller cost
+        """
+    @property
+    def side_expanded(self) -> int:
+        """
+        nodes expanded by the A*'s side searches (infeasibility diagnosis, incumbents); not in expanded
+        """
+    @property
+    def side_step_checks(self) -> int:
+        """
+        certified checks of the side searches; not in step_checks
+        """
+    @property
+    def side_time_s(self) -> float:
+        """
+        wall time of the side searches (s), within time_s
         """
     @property
     def step_checks(self) -> int:
@@ -667,6 +711,11 @@ class PlanResult:
     @property
     def diagnosis(self) -> Diagnosis:
         ...
+    @property
+    def has_plan(self) -> bool:
+        """
+        a plan is there: solved, or a limit ended the run with the best certified plan it had
+        """
     @property
     def notes(self) -> list[str]:
         """

@@ -30,7 +30,7 @@ MEANING = {
     ExitCode.NOT_VALID: "the plan is not certified or the simulation fails its audit (verify, simulate, run)",
     ExitCode.BAD_INPUT: "bad input (the message names the file and field), or a usage error",
     ExitCode.NO_SOLUTION: "no plan exists (plan, run)",
-    ExitCode.LIMIT: "a planner limit was hit: time, expansions or memory (plan, run)",
+    ExitCode.LIMIT: "a planner limit was hit before any plan was found: time, expansions or memory (plan, run)",
     ExitCode.INTERRUPTED: "interrupted (Ctrl-C)",
 }
 

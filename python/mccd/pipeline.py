@@ -117,6 +117,7 @@ def run_pipeline(
     moves: int | None = None,
     cost: str = _core.CostKind.JOINT,
     time_limit: float | None = None,
+    suboptimality: float | None = None,
     dt: float | None = None,
     decimation: int = DEFAULT_DECIMATION,
     extra_time: float | None = None,
@@ -138,7 +139,8 @@ def run_pipeline(
     ``scenario`` is a loaded Scenario or a path (``"-"``: standard input). ``progress`` is the
     simulation's (`mccd.simulation.simulate`), ``plan_progress`` the planner's callback
     (`mccd.planning.plan`); ``on_planned`` is called when planning ends (to clear a progress display
-    before the simulation's). ``timing_mode``, ``cruise_speed`` and ``safety_factor`` override the
+    before the simulation's). ``suboptimality`` is the A*'s W (`mccd.planning.plan`).
+    ``timing_mode``, ``cruise_speed`` and ``safety_factor`` override the
     scenario's ``[timing]`` (`mccd.step_timing`). ``refine`` (joint cost only) shortens the plan
     off the grid, certified, from it and the default seeds (`mccd.refinement.refine_plan`). Raises
     InvalidInputError (or another MccdError) for bad input (code ``timing-not-found`` when auto
@@ -174,12 +176,20 @@ def run_pipeline(
     clock = _lap(timings, "check", clock)
 
     moves = scenario.spec.planner.moves if moves is None else moves
-    result = plan(scenario, planner=planner, moves=moves, cost=cost, time_limit=time_limit, progress=plan_progress)
+    result = plan(
+        scenario,
+        planner=planner,
+        moves=moves,
+        cost=cost,
+        time_limit=time_limit,
+        suboptimality=suboptimality,
+        progress=plan_progress,
+    )
     if on_planned is not None:
         on_planned()
     clock = _lap(timings, "plan", clock)
     outcome = RunOutcome(status=RunStatus.OK, scenario=scenario, out_dir=out, plan_result=result, timings=timings)
-    if not result.solved:
+    if not result.has_plan:  # a limit may leave the best plan it found: that one flies
         outcome.status = RunStatus(result.status)
         _finish(outcome, planner, moves, cost, start, animation, report, progress)
         return outcome

@@ -87,9 +87,11 @@ def plan(
     cost: str = _core.CostKind.JOINT,
     heuristic: str | None = None,
     time_limit: float | None = None,
+    suboptimality: float | None = None,
     max_expansions: int | None = None,
     max_memory_mb: float | None = None,
     operator_decomposition: bool | None = None,
+    incumbents: bool | None = None,
     move_cache: bool | None = None,
     independence_detection: bool = True,
     seed: int | None = None,
@@ -111,6 +113,11 @@ def plan(
     the result's ``cost`` is always P44 and ``objective`` the optimised one. With ``cost="sum"`` the
     clusters are planned with independence detection (exact for that additive cost) unless
     ``independence_detection`` is off; the joint cost is always planned jointly.
+
+    ``suboptimality`` W >= 1 (default: the scenario's) asks the A* for a plan within W times the
+    optimum; ``incumbents`` (default on, joint cost) lets cheap plans bound the search and be the
+    answer when a limit ends it: then ``status`` is the limit, ``has_plan`` is true and
+    ``stats.lower_bound`` is the proven bound on the optimum (docs/planning.md#incumbents).
     """
     if not isinstance(planner, str):
         raise _core.InvalidInputError(
@@ -124,11 +131,13 @@ def plan(
     max_expansions = None if max_expansions is None else integer(max_expansions, "max_expansions", 0)
     seed = None if seed is None else integer(seed, "seed")
     time_limit = None if time_limit is None else real(time_limit, "time_limit")
+    suboptimality = None if suboptimality is None else real(suboptimality, "suboptimality")
     max_memory_mb = None if max_memory_mb is None else real(max_memory_mb, "max_memory_mb")
     optimality_tolerance = None if optimality_tolerance is None else real(optimality_tolerance, "optimality_tolerance")
     for name, flag in (
         ("operator_decomposition", operator_decomposition),
         ("move_cache", move_cache),
+        ("incumbents", incumbents),
         ("independence_detection", independence_detection),
         ("simplify", simplify),
     ):
@@ -192,6 +201,9 @@ def plan(
         settings.operator_decomposition = operator_decomposition
     if move_cache is not None:
         settings.move_cache = move_cache
+    if incumbents is not None:
+        settings.incumbents = incumbents
+    settings.suboptimality = spec.suboptimality if suboptimality is None else suboptimality
     sum_cost = settings.cost == _core.CostKind.SUM
     search = _core.plan_independent_groups if sum_cost and independence_detection else _core.plan_astar
     return search(scenario.step_checker(), planner_grid(scenario), scenario.start, scenario.goal, settings, progress)
@@ -242,7 +254,7 @@ def plan_result_to_plan(
     ``moves`` defaults to ``PlannerSettings()``'s. OMPL plans are off the grid: their ``moves`` is None,
     and ``seed`` (when given) is recorded.
     """
-    if not result.solved:
+    if not result.has_plan:
         raise _core.InvalidInputError(
             f"no plan to write: the planner ended with status '{result.status}'", ErrorCode.INVALID_ARGUMENT
         )

@@ -85,7 +85,7 @@ def plan_record(
 ) -> dict[str, Any]:
     """A planner run: status, planner and settings, costs, steps, statistics (`PlanStats.as_dict`),
     the plan file written (None when none was), and why there is no plan (diagnosis)."""
-    solved = bool(result.solved)
+    solved = bool(result.has_plan)  # a limit may end a run with the best plan it had
     diagnosis = result.diagnosis
     diagnosed = not solved and diagnosis.reason != _core.DiagnosisReason.NONE
     return {

@@ -119,6 +119,18 @@ class _Strict(BaseModel):
     model_config = ConfigDict(strict=True, extra="forbid", allow_inf_nan=False, frozen=True)
 
 
+class _WithAddedKeys(_Strict):
+    """A table that gained keys after scenario files existed: ``mccd.scenario_hash`` leaves them
+    out while at their defaults, so an older file keeps its hash (and its simulations theirs)."""
+
+    ADDED_KEYS: typing.ClassVar[tuple[str, ...]] = ()
+
+    def added_keys_at_default(self) -> set[str]:
+        """The keys of ``ADDED_KEYS`` whose value is the default."""
+        fields = type(self).model_fields
+        return {key for key in self.ADDED_KEYS if getattr(self, key) == fields[key].get_default()}
+
+
 class AirspaceSpec(_Strict):
     """``[airspace]``: the rectangle ``[xmin, xmax] x [ymin, ymax]`` (m) at altitude ``z`` (m)."""
 
@@ -251,10 +263,12 @@ TIMING_KEYS_ADDED = (
 )
 
 
-class TimingSpec(_Strict):
+class TimingSpec(_WithAddedKeys):
     """``[timing]``: how long each step of the plan lasts (docs/simulation.md#timing-of-a-step): fixed
     durations, from a cruise speed, or the shortest whose simulated deviation stays within a fraction
     of delta (`mccd.timing`)."""
+
+    ADDED_KEYS: typing.ClassVar[tuple[str, ...]] = TIMING_KEYS_ADDED
 
     mode: Annotated[TimingMode, Field(strict=False)] = Field(
         default=TimingMode.FIXED,
@@ -313,11 +327,6 @@ class TimingSpec(_Strict):
             raise ValueError(f"max_step_duration = {value:g} s must be >= min_step_duration = {low:g} s")
         return value
 
-    def added_keys_at_default(self) -> set[str]:
-        """The keys of `TIMING_KEYS_ADDED` whose value is the default (what `mccd.scenario_hash` leaves out)."""
-        fields = type(self).model_fields
-        return {key for key in TIMING_KEYS_ADDED if getattr(self, key) == fields[key].get_default()}
-
 
 class ControllerSpec(_Strict):
     """``[controller]``: outer-loop gains g1..g4 (P56-P57) and yaw gains (P51)."""
@@ -347,12 +356,14 @@ class ControllerSpec(_Strict):
         return (self.g1, self.g2, self.g3, self.g4)
 
 
-class PlannerSpec(_Strict):
+class PlannerSpec(_WithAddedKeys):
     """``[planner]``: grid moves (8 or 4) and resource limits; ``max_expansions`` unset = no limit.
 
     The moves default is the C++ planner's; the limits are the file format's own: a scenario run
     without them is bounded (the C++ PlannerSettings have none by default).
     """
+
+    ADDED_KEYS: typing.ClassVar[tuple[str, ...]] = ("suboptimality",)
 
     moves: int = Field(
         default=_core.PlannerSettings().moves,
@@ -370,6 +381,11 @@ class PlannerSpec(_Strict):
     )
     max_memory_mb: PositiveFloat = Field(
         default=4096.0, description="Limit on the planner's memory (MB); --max-memory-mb overrides it."
+    )
+    suboptimality: Annotated[float, Field(ge=1, allow_inf_nan=False)] = Field(
+        default=_core.PlannerSettings().suboptimality,
+        description="The A* returns a plan within this factor of the optimum (1: optimal; weighted A*); "
+        "--suboptimality overrides it.",
     )
 
     @field_validator("moves")

@@ -205,11 +205,12 @@ def plan_hash(waypoints: PlanLike) -> str:
 def scenario_hash(scenario: Scenario) -> str:
     """SHA-256 (hex) of the scenario's validated content (its schema object as JSON).
 
-    The ``[timing]`` keys added after ``step_duration`` (``TIMING_KEYS_ADDED``) are left out while at
-    their defaults: a scenario written before they existed keeps its hash, and its simulations theirs.
+    The ``[timing]`` and ``[planner]`` keys added after scenario files existed (their ``ADDED_KEYS``)
+    are left out while at their defaults: a scenario written before they existed keeps its hash, and
+    its simulations theirs.
     """
     spec = scenario.spec
-    exclude = {"timing": spec.timing.added_keys_at_default()}
+    exclude = {"timing": spec.timing.added_keys_at_default(), "planner": spec.planner.added_keys_at_default()}
     return hashlib.sha256(spec.model_dump_json(exclude=exclude).encode()).hexdigest()
 
 

@@ -137,11 +137,13 @@ BruteForce brute_force(const StepChecker& checker, const Grid& grid, const std::
 }
 
 // A random tiny instance: grid nx x ny (spacing 1), m clusters, up to 2 NFZs off the grid nodes.
-bool random_instance(test::Rng& rng, int m, Instance& out) {
+// `wider` adds columns and rows (past the oracle's reach: for tests that compare with the A*);
+// `apart` keeps every cluster in its own band of columns, a column away from the next band.
+bool random_instance(test::Rng& rng, int m, Instance& out, int wider = 0, bool apart = false) {
   // Tiny grids keep the fully expanded joint graph small enough for the oracle.
   Grid grid;
-  grid.nx = m == 1 ? 3 + static_cast<int>(rng.uniform(0, 2.999)) : 2 * m;
-  grid.ny = m == 1 ? 3 + static_cast<int>(rng.uniform(0, 1.999)) : 3;
+  grid.nx = (m == 1 ? 3 + static_cast<int>(rng.uniform(0, 2.999)) : 2 * m) + wider;
+  grid.ny = (m == 1 ? 3 + static_cast<int>(rng.uniform(0, 1.999)) : 3) + wider;
   SafetyProblem p;
   p.airspace = {0, static_cast<double>(grid.nx - 1), 0, static_cast<double>(grid.ny - 1)};
   auto random_triangle = [&](int col_lo, int col_hi) {
@@ -157,7 +159,7 @@ bool random_instance(test::Rng& rng, int m, Instance& out) {
   const int width = grid.nx / m;
   std::vector<Vec2> start, goal;
   for (int j = 0; j < m; ++j) {
-    const int lo = m == 1 ? 0 : j * width, hi = m == 1 ? grid.nx - 1 : j * width + width - 1;
+    const int lo = m == 1 ? 0 : j * width, hi = m == 1 ? grid.nx - 1 : j * width + width - (apart ? 2 : 1);
     const Triangle s = random_triangle(lo, hi);
     Triangle g = random_triangle(lo, hi);
     if (m > 1) {
@@ -165,13 +167,18 @@ bool random_instance(test::Rng& rng, int m, Instance& out) {
       Vec2 lo_c = s[0].cwiseMin(s[1]).cwiseMin(s[2]), hi_c = s[0].cwiseMax(s[1]).cwiseMax(s[2]);
       auto pick = [&](double a, double b) { return std::floor(rng.uniform(a, b + 0.999)); };
       // Three clusters: stay near the own band of columns, or the goals rarely fit together.
-      const double sx_lo = m == 3 ? std::max(-lo_c.x(), -1.0) : -lo_c.x();
-      const double sx_hi = m == 3 ? std::min(grid.nx - 1 - hi_c.x(), 1.0) : grid.nx - 1 - hi_c.x();
+      double sx_lo = m == 3 ? std::max(-lo_c.x(), -1.0) : -lo_c.x();
+      double sx_hi = m == 3 ? std::min(grid.nx - 1 - hi_c.x(), 1.0) : grid.nx - 1 - hi_c.x();
+      if (apart) {
+        sx_lo = lo - lo_c.x();
+        sx_hi = hi - hi_c.x();
+      }
       const Vec2 shift(pick(sx_lo, sx_hi), pick(-lo_c.y(), grid.ny - 1 - hi_c.y()));
       for (int l = 0; l < 3; ++l) g[l] = s[l] + shift;
       Vec2& nudged = g[static_cast<int>(rng.uniform(0, 2.999))];
       const Vec2 candidate = nudged + Vec2(pick(-1, 1), pick(-1, 1));
-      if (candidate.x() >= 0 && candidate.y() >= 0 && candidate.x() <= grid.nx - 1 && candidate.y() <= grid.ny - 1)
+      if (candidate.x() >= (apart ? lo : 0) && candidate.y() >= 0 && candidate.x() <= (apart ? hi : grid.nx - 1) &&
+          candidate.y() <= grid.ny - 1)
         nudged = candidate;
     }
     if (orient(s[0], s[1], s[2]) * orient(g[0], g[1], g[2]) < 0) std::swap(g[1], g[2]);
@@ -223,11 +230,14 @@ TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instanc
     if (std::isinf(oracle.cost)) {
       ++infeasible;
       CHECK(r.status == PlanStatus::NoSolution);
+      CHECK(!r.has_plan());
+      CHECK(std::isinf(r.stats.lower_bound));
       continue;
     }
     ++solved;
     REQUIRE(r.status == PlanStatus::Solved);
     CHECK(r.objective == doctest::Approx(oracle.cost).epsilon(1e-12));
+    CHECK(r.stats.lower_bound == doctest::Approx(oracle.cost).epsilon(1e-12));  // proven optimal
     // The proven lower bounds (lower_bound.hpp) never exceed the optimum.
     const PlanLowerBounds bounds = plan_lower_bounds(in.problem, in.start, in.goal);
     CHECK(bounds.straight_line <= bounds.obstacle_aware);
@@ -239,8 +249,9 @@ TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instanc
       CHECK(checker.is_valid_step(r.waypoints[k - 1].data(), r.waypoints[k].data()));
     // Each acceleration off (OD, move cache, partial expansion), the weaker heuristics, and plain
     // full expansion (every acceleration off, the weakest heuristic): the same optimal cost.
-    for (int variant = 0; variant < 6; ++variant) {
+    for (int variant = 0; variant < 7; ++variant) {
       PlannerSettings v = s;
+      v.incumbents = variant != 6;
       v.operator_decomposition = variant != 0 && variant != 4;
       v.move_cache = variant != 1 && variant != 4;
       if (variant == 4 || variant == 5) v.partial_expansion_window = 1e9;  // every child at once
@@ -259,6 +270,121 @@ TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instanc
   CHECK(per_m[3] >= 10 * scale);
   CHECK(solved >= 100 * scale);
   CHECK(infeasible >= 5 * scale);
+}
+
+// Feasible tiny instances with their brute-force optimum (joint cost), cycling 1, 2, 3 clusters
+// and both move sets.
+template <class Visit>
+int for_each_solved_instance(std::uint64_t seed, int wanted, Visit&& visit) {
+  test::Rng rng(seed);
+  int compared = 0, attempts = 0;
+  while (compared < wanted && attempts < 40000) {
+    ++attempts;
+    const int m = 1 + attempts % 3;
+    Instance in;
+    if (!random_instance(rng, m, in)) continue;
+    const StepChecker checker(in.problem);
+    const MoveSet set = attempts % 2 ? MoveSet::Eight : MoveSet::Four;
+    const BruteForce oracle =
+        brute_force(checker, in.grid, in.start, in.goal, set, m == 1 ? 3000 : (m == 2 ? 1500 : 300));
+    if (!oracle.exhausted || std::isinf(oracle.cost)) continue;
+    ++compared;
+    visit(in, checker, set, oracle.cost, m);
+  }
+  return compared;
+}
+
+void check_plan(const Instance& in, const StepChecker& checker, const PlanResult& r) {
+  REQUIRE(r.has_plan());
+  CHECK(r.waypoints.front() == in.start);
+  CHECK(r.waypoints.back() == in.goal);
+  for (std::size_t k = 1; k < r.waypoints.size(); ++k)
+    CHECK(checker.is_valid_step(r.waypoints[k - 1].data(), r.waypoints[k].data()));
+  CHECK(r.cost == doctest::Approx(joint_path_cost(r.waypoints)).epsilon(1e-12));
+}
+
+TEST_CASE("weighted A*: cost at most W x the brute-force optimum, lower bound at most the optimum") {
+  const double weights[] = {1.1, 1.5, 3.0};
+  long long expanded_optimal = 0, expanded_weighted = 0;
+  int above = 0;
+  const int compared = for_each_solved_instance(
+      777, 200, [&](const Instance& in, const StepChecker& checker, MoveSet set, double optimum, int) {
+        PlannerSettings s;
+        s.moves = set;
+        expanded_optimal += plan_astar(checker, in.grid, in.start, in.goal, s).stats.expanded;
+        for (double w : weights) {
+          for (bool od : {true, false}) {
+            PlannerSettings v = s;
+            v.suboptimality = w;
+            v.operator_decomposition = od;
+            const PlanResult r = plan_astar(checker, in.grid, in.start, in.goal, v);
+            REQUIRE(r.status == PlanStatus::Solved);
+            check_plan(in, checker, r);
+            CHECK(r.objective <= w * optimum * (1 + 1e-12));
+            CHECK(r.objective >= optimum * (1 - 1e-12));
+            CHECK(r.stats.lower_bound <= optimum * (1 + 1e-12));
+            CHECK(r.stats.lower_bound <= r.objective);
+            if (w == 3.0 && od) {
+              expanded_weighted += r.stats.expanded;
+              above += r.objective > optimum * (1 + 1e-9);
+            }
+          }
+        }
+      });
+  MESSAGE("W = 3: " << above << " of " << compared << " plans above the optimum; expansions " << expanded_weighted
+                    << " against " << expanded_optimal << " optimal");
+  CHECK(compared >= 200);
+  CHECK(expanded_weighted < expanded_optimal);  // the weighting is in effect
+}
+
+TEST_CASE("incumbents: a limit returns the cheap searches' plan with a lower bound below the optimum") {
+  // Two and three clusters that never meet, on grids wider than the oracle's, so that
+  // independence detection plans them at once while the joint search takes many expansions; the
+  // optimum is the A*'s without incumbents (equal to the oracle above).
+  test::Rng rng(31337);
+  int limited_with_plan = 0, solved_by_pruning = 0, multi = 0, attempts = 0;
+  while (multi < 60 && attempts < 4000) {
+    ++attempts;
+    const int m = 2 + attempts % 2;
+    Instance in;
+    if (!random_instance(rng, m, in, 2 * m, true)) continue;
+    const StepChecker checker(in.problem);
+    PlannerSettings s;
+    s.moves = attempts % 4 < 2 ? MoveSet::Eight : MoveSet::Four;
+    s.incumbents = false;
+    s.max_expansions = 400;  // keeps the test quick: longer searches are skipped
+    const PlanResult reference = plan_astar(checker, in.grid, in.start, in.goal, s);
+    const long long needed = reference.stats.expanded;
+    if (reference.status != PlanStatus::Solved || needed < 4) continue;
+    const double optimum = reference.objective;
+    ++multi;
+    s.max_expansions = needed / 2;
+    s.incumbent_probe = 0;  // at once: these searches are short
+    const PlanResult bare = plan_astar(checker, in.grid, in.start, in.goal, s);
+    CHECK(bare.status == PlanStatus::ExpansionLimit);
+    CHECK(!bare.has_plan());
+    CHECK(bare.stats.lower_bound <= optimum * (1 + 1e-12));  // the open list's smallest f
+    s.incumbents = true;
+    const PlanResult r = plan_astar(checker, in.grid, in.start, in.goal, s);
+    CHECK(r.stats.lower_bound <= optimum * (1 + 1e-12));
+    if (!r.has_plan()) continue;
+    check_plan(in, checker, r);
+    CHECK(r.objective >= optimum * (1 - 1e-12));
+    CHECK(r.stats.lower_bound <= r.objective);
+    if (r.status == PlanStatus::Solved) {
+      // The incumbent pruned the search enough to finish within the limit: proven optimal.
+      CHECK(r.objective == doctest::Approx(optimum).epsilon(1e-12));
+      ++solved_by_pruning;
+    } else {
+      CHECK(r.status == PlanStatus::ExpansionLimit);
+      ++limited_with_plan;
+    }
+  }
+  MESSAGE("of " << multi << " searches cut to half their expansions, " << solved_by_pruning
+                << " finished thanks to the incumbent and " << limited_with_plan << " returned it at the limit");
+  CHECK(multi >= 60);
+  CHECK(solved_by_pruning >= 30);
+  CHECK(limited_with_plan >= 5);
 }
 
 TEST_CASE("sum cost: A* and independence detection equal brute-force uniform-cost search") {

@@ -100,7 +100,7 @@ TEST_CASE("PlanStats: one field list drives as_dict, the bindings and merge()") 
     ++fields;
     CHECK(std::string(doc).size() > 5);
   });
-  CHECK(fields == 11);
+  CHECK(fields == 15);
   PlanStats a, b;
   a.expanded = 3;
   a.peak_memory_mb = 5;
@@ -114,6 +114,20 @@ TEST_CASE("PlanStats: one field list drives as_dict, the bindings and merge()") 
   CHECK(a.configuration_checks == 2);  // Sum
   CHECK(a.peak_memory_mb == 5);        // Max
   CHECK(a.time_s == 1);                // Keep: the caller's own clock
+  // A side search's whole effort goes to the side_* fields, never to the search's own counters.
+  PlanStats side;
+  side.expanded = 10;
+  side.step_checks = 20;
+  side.side_expanded = 1;
+  side.time_s = 0.5;
+  side.peak_memory_mb = 9;
+  a.add_side_search(side);
+  a.add_side_search(side);
+  CHECK(a.expanded == 7);
+  CHECK(a.side_expanded == 22);
+  CHECK(a.side_step_checks == 40);
+  CHECK(a.side_time_s == 1.0);
+  CHECK(a.peak_memory_mb == 9);
 }
 
 TEST_CASE("SimResult: the array list gives every array's shape") {

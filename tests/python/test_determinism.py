@@ -24,7 +24,7 @@ SCENARIO = SCENARIOS / "paper_case1.toml"
 #: Plan stats measured by the clock, not counted: the only fields allowed to differ between runs.
 #: OMPL's peak_memory_mb is the process's RSS sampled on a clock period (RunMonitor::housekeeping):
 #: a loaded machine samples a 1 ms run at another moment.
-PLAN_TIMINGS = ("time_s", "first_solution_s", "peak_memory_mb")
+PLAN_TIMINGS = ("time_s", "first_solution_s", "peak_memory_mb", "side_time_s")
 #: Simulation metadata measured by the clock.
 SIM_TIMINGS = ("wall_time_s",)
 

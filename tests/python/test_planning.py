@@ -17,6 +17,9 @@ from mccd.cli import main
 from mccd.scenario import read_scenario_data
 from scenario_helpers import SANITIZED, SCENARIOS
 
+#: The statistics measured by the clock: everything else is the same in every run.
+CLOCK_STATS = ("time_s", "first_solution_s", "side_time_s")
+
 # The hard scenarios (a 1 s limit always stops them; they take tens of seconds to solve).
 HARD = "four_clusters_square_swap"
 
@@ -53,7 +56,8 @@ def _scenario(cache: dict, name: str) -> mccd.Scenario:
 def _plan_file_bytes(tmp_path, scenario, result, moves: int, name: str) -> bytes:
     plan = mccd.plan_result_to_plan(scenario, result, moves=moves)
     stats = dict(plan.stats)
-    stats["time_s"] = stats["first_solution_s"] = 0.0  # the only run-dependent values in a plan file
+    for timing in CLOCK_STATS:  # the only run-dependent values in a plan file
+        stats[timing] = 0.0
     path = tmp_path / name
     mccd.write_plan(
         path,
@@ -165,7 +169,7 @@ def test_two_runs_give_byte_identical_plan_files(scenarios, tmp_path, name, move
     b = mccd.plan(scenario, moves=moves, time_limit=30.0)
     assert a.solved and b.solved
     sa, sb = a.stats.as_dict(), b.stats.as_dict()
-    for timing in ("time_s", "first_solution_s"):
+    for timing in CLOCK_STATS:
         sa.pop(timing), sb.pop(timing)
     assert sa == sb  # the same search, node for node
     assert _plan_file_bytes(tmp_path, scenario, a, moves, "a.json") == _plan_file_bytes(
@@ -179,24 +183,25 @@ def test_two_runs_give_byte_identical_plan_files(scenarios, tmp_path, name, move
 
 def test_expansion_limit_is_honoured_exactly(scenarios):
     scenario = _scenario(scenarios, "three_clusters_crossing")
-    full = mccd.plan(scenario, moves=4, time_limit=30.0)
+    full = mccd.plan(scenario, moves=4, time_limit=30.0, incumbents=False)
     assert full.solved
     needed = full.stats.expanded
     assert needed > 10
-    exact = mccd.plan(scenario, moves=4, time_limit=30.0, max_expansions=needed)
+    exact = mccd.plan(scenario, moves=4, time_limit=30.0, max_expansions=needed, incumbents=False)
     assert exact.solved and exact.cost == full.cost and exact.stats.expanded == needed
     for n in (needed - 1, 10, 1):
-        r = mccd.plan(scenario, moves=4, time_limit=30.0, max_expansions=n)
-        assert r.status == "expansion_limit" and not r.solved
-        assert r.stats.expanded == n
+        r = mccd.plan(scenario, moves=4, time_limit=30.0, max_expansions=n, incumbents=False)
+        assert r.status == "expansion_limit" and not r.solved and not r.has_plan
+        assert r.stats.expanded == n  # the side searches' expansions are counted apart
         assert len(r.waypoints) == 0
+        assert 0 < r.stats.lower_bound <= full.objective  # the open list's smallest f
 
 
 @pytest.mark.parametrize("moves", [8, 4])
 def test_time_limit_stops_the_search(scenarios, moves):
     # How closely the limit is kept is measured by benchmarks/bench_limits.py, not asserted here.
     scenario = _scenario(scenarios, HARD)
-    r = mccd.plan(scenario, moves=moves, time_limit=1.0)
+    r = mccd.plan(scenario, moves=moves, time_limit=1.0, incumbents=False)
     assert r.status == "time_limit" and not r.solved and len(r.waypoints) == 0
     assert r.stats.time_s >= 1.0
 
@@ -405,7 +410,7 @@ def test_cli_plan_infeasible_exits_3_without_a_plan_file(capsys, tmp_path):
 )
 def test_cli_plan_limit_exits_4_without_a_plan_file(capsys, tmp_path, limit):
     out = tmp_path / "plan.json"
-    code, text, _ = _cli(capsys, "plan", str(SCENARIOS / f"{HARD}.toml"), "--out", str(out), *limit)
+    code, text, _ = _cli(capsys, "plan", str(SCENARIOS / f"{HARD}.toml"), "--out", str(out), "--no-incumbents", *limit)
     assert code == 4 and not out.exists()
     assert {"--max-expansions": "expansion_limit", "--time-limit": "time_limit", "--max-memory-mb": "memory_limit"}[
         limit[0]

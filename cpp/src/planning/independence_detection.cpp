@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <numeric>
 
 #include "mccd/core/errors.hpp"
@@ -17,6 +18,7 @@ using Clock = std::chrono::steady_clock;
 struct Group {
   std::vector<int> clusters;                 // sorted
   std::vector<std::vector<Vec2>> waypoints;  // 3 |clusters| leaders each
+  double lower_bound = 0;                    // its search's proven bound on its optimum
 };
 
 std::vector<Vec2> select(const std::vector<Vec2>& all, const std::vector<int>& clusters) {
@@ -53,6 +55,7 @@ PlanResult plan_independent_groups(const StepChecker& checker, const Grid& grid,
     Diagnosis d = diagnose_before_search(checker, start, goal);
     if (d.found()) {
       result.diagnosis = std::move(d);
+      result.stats.lower_bound = std::numeric_limits<double>::infinity();
       return result;
     }
   }
@@ -70,6 +73,7 @@ PlanResult plan_independent_groups(const StepChecker& checker, const Grid& grid,
     result.stats.merge(r.stats);
     if (r.diagnosis.cluster >= 0) r.diagnosis.cluster = g.clusters[static_cast<std::size_t>(r.diagnosis.cluster)];
     if (r.status == PlanStatus::Solved) g.waypoints = r.waypoints;
+    g.lower_bound = r.stats.lower_bound;
     return r;
   };
 
@@ -80,6 +84,7 @@ PlanResult plan_independent_groups(const StepChecker& checker, const Grid& grid,
     if (r.status != PlanStatus::Solved) {
       result.status = r.status;
       result.diagnosis = r.diagnosis;
+      if (r.status == PlanStatus::NoSolution) result.stats.lower_bound = r.stats.lower_bound;  // inf: none exists
       result.stats.time_s = elapsed();
       return result;
     }
@@ -123,6 +128,9 @@ PlanResult plan_independent_groups(const StepChecker& checker, const Grid& grid,
       result.status = PlanStatus::Solved;
       result.cost = joint_path_cost(result.waypoints);
       result.objective = sum_path_cost(result.waypoints);
+      // A joint plan restricted to a group is a plan of that group alone: the sum cost is additive.
+      result.stats.lower_bound = 0;
+      for (const Group& g : groups) result.stats.lower_bound += g.lower_bound;
       result.stats.time_s = elapsed();
       record_final_solution(result);
       return result;
@@ -136,6 +144,7 @@ PlanResult plan_independent_groups(const StepChecker& checker, const Grid& grid,
     if (r.status != PlanStatus::Solved) {
       result.status = r.status;
       result.diagnosis = r.diagnosis;
+      if (r.status == PlanStatus::NoSolution) result.stats.lower_bound = r.stats.lower_bound;  // inf: none exists
       if (r.status == PlanStatus::NoSolution && result.diagnosis.reason == DiagnosisReason::Exhausted) {
         result.diagnosis.message = "no plan exists for the interacting clusters of one group (independence detection)";
       }

@@ -18,6 +18,11 @@ void PlannerSettings::validate() const {
           at("partial_expansion_window"));
   require(!std::isnan(max_memory_mb) && max_memory_mb > 0, ErrorCode::OutOfRange,
           "planner: max_memory_mb must be > 0, got " + fmt(max_memory_mb), at("max_memory_mb"));
+  require(incumbent_probe >= 0, ErrorCode::OutOfRange,
+          "planner: incumbent_probe must be >= 0, got " + std::to_string(incumbent_probe), at("incumbent_probe"));
+  require(std::isfinite(suboptimality) && suboptimality >= 1, ErrorCode::OutOfRange,
+          "planner: suboptimality must be a finite number >= 1 (1: optimal), got " + fmt(suboptimality),
+          at("suboptimality"));
 }
 
 void PlanStats::merge(const PlanStats& other) {
@@ -27,10 +32,18 @@ void PlanStats::merge(const PlanStats& other) {
   });
 }
 
+void PlanStats::add_side_search(const PlanStats& sub) {
+  side_expanded += sub.expanded + sub.side_expanded;
+  side_step_checks += sub.step_checks + sub.side_step_checks;
+  side_time_s += sub.time_s;
+  peak_memory_mb = std::max(peak_memory_mb, sub.peak_memory_mb);
+}
+
 void record_final_solution(PlanResult& result) {
-  if (result.status != PlanStatus::Solved) return;
-  result.stats.first_solution_s = result.stats.time_s;
-  result.cost_trace = {CostSample{result.stats.time_s, result.cost}};
+  if (!result.has_plan()) return;
+  if (result.cost_trace.empty() || result.cost_trace.back().cost > result.cost)
+    result.cost_trace.push_back(CostSample{result.stats.time_s, result.cost});
+  result.stats.first_solution_s = result.cost_trace.front().time_s;
 }
 
 double joint_path_cost(const std::vector<std::vector<Vec2>>& waypoints) {

@@ -23,7 +23,7 @@ __all__ = ["ROW_FIELDS", "RunRecord", "RunSpec", "budget_rows", "build_runs"]
 @dataclass(frozen=True)
 class RunSpec:
     """One planner call: scenario, planner (benchmark name), time limit (s), OMPL seed (None for A*) and
-    the A*'s cost ("joint" or "sum"; OMPL planners optimise the joint cost)."""
+    the A*'s cost ("joint" or "sum"; OMPL planners optimise the joint cost) and suboptimality W."""
 
     run_id: int
     scenario: str  # the scenario file's stem
@@ -33,6 +33,7 @@ class RunSpec:
     seed: int | None
     read_budgets: tuple[float, ...]  # the budgets this run answers (all up to budget_s for anytime planners)
     cost: str = _core.CostKind.JOINT.value
+    suboptimality: float = 1.0  # the A*'s W (1: optimal)
 
     @staticmethod
     def from_dict(data: dict[str, Any]) -> RunSpec:

@@ -13,6 +13,7 @@ PLANNER_SCENARIOS = (
     "narrow_channel",
     "eight_sparse_clusters",
     "eight_sparse_clusters_uneven",
+    "two_clusters_diagonal_box",
 )
 
 #: Scenarios without a plan, which the A* must diagnose.

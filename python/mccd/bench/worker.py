@@ -93,7 +93,12 @@ def _call_planner(scenario: mccd.Scenario, spec: RunSpec) -> mccd.PlanResult:
     moves = astar_moves(spec.planner)
     if moves is not None:
         return mccd.plan(
-            scenario, moves=moves, cost=spec.cost, time_limit=spec.budget_s, max_memory_mb=ASTAR_MAX_MEMORY_MB
+            scenario,
+            moves=moves,
+            cost=spec.cost,
+            time_limit=spec.budget_s,
+            max_memory_mb=ASTAR_MAX_MEMORY_MB,
+            suboptimality=spec.suboptimality,
         )
     sampler = mccd.OmplSampler.UNIFORM if variant(spec.planner) == UNIFORM else None
     return mccd.plan(
@@ -117,7 +122,7 @@ def _post_process(scenario: mccd.Scenario, spec: RunSpec, plan: mccd.Plan) -> mc
 
 def _fill_post_processed(record: RunRecord, plan: mccd.Plan, post_s: float) -> None:
     record.unsimplified_cost = record.cost
-    record.cost = float(plan.cost)
+    record.cost = float(mccd.plan_cost(plan.waypoints))
     record.time_s += post_s
     record.cost_trace.append([record.time_s, record.cost])
     record.steps = len(plan.waypoints) - 1
@@ -139,7 +144,7 @@ def _finite_or_nan(value: Any) -> float:
 def _fill_from_result(record: RunRecord, result: mccd.PlanResult) -> None:
     stats = result.stats
     record.status = str(result.status)
-    record.solved = bool(result.solved)
+    record.solved = bool(result.has_plan)  # the A* may end at the budget with its best plan so far
     record.cost = float(result.cost) if record.solved else math.nan
     record.objective = float(result.objective) if record.solved else math.nan
     record.unsimplified_cost = _finite_or_nan(result.unsimplified_cost)
@@ -164,7 +169,7 @@ def execute_run(spec: RunSpec, core: int | None) -> RunRecord:
         start = time.perf_counter()
         result = _call_planner(scenario, spec)
         post, post_s = None, 0.0
-        if result.solved and variant(spec.planner) in (REFINE, SIMPLIFY):
+        if result.has_plan and variant(spec.planner) in (REFINE, SIMPLIFY):
             post_began = time.perf_counter()
             post = _post_process(scenario, spec, _as_plan(scenario, spec, result))
             post_s = time.perf_counter() - post_began

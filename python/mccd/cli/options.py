@@ -55,6 +55,13 @@ def positive_float(text: str) -> float:
     return value
 
 
+def at_least_one(text: str) -> float:
+    value = float(text)
+    if not (value >= 1 and value < float("inf")):
+        raise argparse.ArgumentTypeError(f"must be a finite number >= 1, got {text}")
+    return value
+
+
 def non_negative_float(text: str) -> float:
     value = float(text)
     if not (value >= 0 and value < float("inf")):
@@ -93,7 +100,7 @@ def command(sub: Subparsers, name: str, help: str, scenario: str | None = SCENAR
 
 
 def add_planner_options(parser: argparse.ArgumentParser) -> None:
-    """--planner, --moves, --cost, --time-limit: what plan and run share."""
+    """--planner, --moves, --cost, --time-limit, --suboptimality: what plan and run share."""
     parser.add_argument(
         "--planner",
         default=ASTAR,
@@ -119,6 +126,14 @@ def add_planner_options(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="S",
         help="planner wall-clock seconds (default: the scenario's planner.time_limit_s)",
+    )
+    parser.add_argument(
+        "--suboptimality",
+        type=at_least_one,
+        default=None,
+        metavar="W",
+        help="A*: a plan within W times the optimum (weighted A*; default: the scenario's planner.suboptimality, "
+        "1 = optimal)",
     )
 
 

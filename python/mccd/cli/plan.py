@@ -45,6 +45,13 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
         help="A* node expansions (default: the scenario's planner.max_expansions, unset: no limit)",
     )
     parser.add_argument(
+        "--incumbents",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="A*, joint cost: plans of cheap searches (sum cost, 4 moves) bound the search and are the answer when "
+        "a limit ends it (default: on)",
+    )
+    parser.add_argument(
         "--max-memory-mb",
         type=positive_float,
         default=None,
@@ -93,7 +100,9 @@ def _plan(args: argparse.Namespace, console: Console) -> int:
             moves=moves,
             cost=args.cost,
             time_limit=args.time_limit,
+            suboptimality=args.suboptimality,
             max_expansions=args.max_expansions,
+            incumbents=args.incumbents,
             max_memory_mb=args.max_memory_mb,
             seed=args.seed,
             simplify=args.simplify,
@@ -101,9 +110,11 @@ def _plan(args: argparse.Namespace, console: Console) -> int:
             sampler=args.sampler,
             progress=progress,
         )
-    code = ExitCode.OK if result.solved else for_plan_status(result.status)
+    # A limit that leaves the best plan found so far is not a failure: the plan is certified, and
+    # its status and gap say how far from optimal it may be.
+    code = ExitCode.OK if result.has_plan else for_plan_status(result.status)
     plan_file = None
-    if result.solved:
+    if result.has_plan:
         plan_file = plan_result_to_plan(
             scenario, result, planner=args.planner, moves=moves, cost_kind=args.cost, seed=seed
         )

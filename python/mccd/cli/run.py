@@ -68,6 +68,7 @@ def _run(args: argparse.Namespace, console: Console) -> int:
             moves=args.moves,
             cost=args.cost,
             time_limit=args.time_limit,
+            suboptimality=args.suboptimality,
             dt=args.dt,
             decimation=args.decimation,
             extra_time=args.extra_time,

@@ -53,6 +53,18 @@ struct PlannerSettings {
   /// which the node is taken from the open list; the node returns for the rest. In units of
   /// min(dx, dy); a large value generates every child at once (plain A*).
   double partial_expansion_window = 0.5;
+  /// W >= 1: the returned plan's cost is at most W times the optimum (weighted A*: a child of a
+  /// node with cost g is ordered by g + W (f - g); docs/planning.md#bounded-suboptimality). 1: optimal.
+  double suboptimality = 1;
+  /// Joint cost only: when the search runs long, plans from cheap searches (the sum-cost plan by
+  /// independence detection; with 8 moves, the 4-move plan) become upper bounds that prune the
+  /// search, and the answer when a limit ends it (status = the limit, with the plan and its proven
+  /// lower bound).
+  bool incumbents = true;
+  /// The incumbent searches first run when the joint search has generated this many nodes, then
+  /// 4x as many, ... (a count, not a time, so that the same input gives the same plan; the paper
+  /// cases and three_clusters_crossing finish before 200000).
+  long long incumbent_probe = 200000;
   /// Throws InvalidInputError naming the field.
   void validate() const;
 };
@@ -91,6 +103,10 @@ struct PlanStats {
   double peak_memory_mb = 0;
   double time_s = 0;
   double first_solution_s = std::numeric_limits<double>::quiet_NaN();
+  double lower_bound = std::numeric_limits<double>::quiet_NaN();
+  long long side_expanded = 0;
+  long long side_step_checks = 0;
+  double side_time_s = 0;
 
   /// Calls v(name, member pointer, StatMerge, doc) for every field, in declaration order.
   template <class Visitor>
@@ -113,10 +129,20 @@ struct PlanStats {
     v("time_s", &PlanStats::time_s, StatMerge::Keep, "wall time of the whole call (s)");
     v("first_solution_s", &PlanStats::first_solution_s, StatMerge::Keep,
       "seconds from the call's start to the first plan; NaN when none");
+    v("lower_bound", &PlanStats::lower_bound, StatMerge::Keep,
+      "proven lower bound on the optimum of the planner's own problem (grid A*: its moves and cost) when the "
+      "run ended; inf when no plan exists; NaN when not known (OMPL)");
+    v("side_expanded", &PlanStats::side_expanded, StatMerge::Sum,
+      "nodes expanded by the A*'s side searches (infeasibility diagnosis, incumbents); not in expanded");
+    v("side_step_checks", &PlanStats::side_step_checks, StatMerge::Sum,
+      "certified checks of the side searches; not in step_checks");
+    v("side_time_s", &PlanStats::side_time_s, StatMerge::Sum, "wall time of the side searches (s), within time_s");
   }
 
   /// Adds `other`'s counters to these (StatMerge::Sum), keeps the larger peaks (Max).
   void merge(const PlanStats& other);
+  /// Counts a side search's whole effort (its own and its side searches') in the side_* fields.
+  void add_side_search(const PlanStats& sub);
 };
 
 /// The best cost known at one moment of a run (anytime curves).
@@ -167,10 +193,12 @@ struct PlanResult {
   std::vector<CostSample> cost_trace;  ///< every improvement of the best cost, time-ordered (A*: one sample)
   double unsimplified_cost = std::numeric_limits<double>::quiet_NaN();  ///< before path simplification; NaN if none ran
   std::vector<std::string> notes;  ///< warnings the planner library reported during the run
+  /// A plan is there: the run solved, or a limit ended it with the best certified plan it had.
+  bool has_plan() const { return !waypoints.empty(); }
 };
 
-/// For planners that return one final plan (the A*): sets stats.first_solution_s and a one-sample
-/// cost_trace at stats.time_s when `result` is solved.
+/// Ends a run's cost trace: when `result` has a plan that the trace does not show yet, adds it at
+/// stats.time_s; sets stats.first_solution_s from the trace's first sample.
 void record_final_solution(PlanResult& result);
 
 /// Called about every 0.25 s with the running statistics; return false to stop (TimeLimit status).

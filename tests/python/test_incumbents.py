@@ -1,0 +1,121 @@
+"""The A*'s incumbents (plans of cheap searches that bound the search and answer when a limit ends
+it) and bounded suboptimality (weighted A*): docs/planning.md#incumbents, #bounded-suboptimality."""
+
+from __future__ import annotations
+
+import json
+import math
+
+import pytest
+
+import mccd
+from mccd.cli import main
+from scenario_helpers import SCENARIOS
+
+#: The 8-move optimum of paper case 1 (P44, benchmarks/reports/planners_2026-12-13.md).
+PAPER1_OPTIMUM = 195.4654
+#: The small scenario a new user tries first: two clusters crossing diagonally around one box.
+DIAGONAL = "two_clusters_diagonal_box"
+
+
+@pytest.fixture(scope="module")
+def paper1() -> mccd.Scenario:
+    return mccd.load_scenario(SCENARIOS / "paper_case1.toml")
+
+
+def _certified(scenario: mccd.Scenario, result: mccd.PlanResult) -> bool:
+    return bool(mccd.verify_plan(scenario, mccd.plan_result_to_plan(scenario, result)).valid)
+
+
+def test_a_short_search_is_unchanged(paper1):
+    # Paper case 1 ends before the first probe: no incumbent search runs, the result is the same.
+    with_incumbents = mccd.plan(paper1, moves=8)
+    without = mccd.plan(paper1, moves=8, incumbents=False)
+    assert with_incumbents.solved and without.solved
+    assert with_incumbents.cost == pytest.approx(PAPER1_OPTIMUM, abs=1e-4)
+    assert with_incumbents.waypoints.tolist() == without.waypoints.tolist()
+    assert with_incumbents.stats.generated < mccd.PlannerSettings().incumbent_probe
+    # Solved optimally: the proven bound is the optimum itself.
+    assert with_incumbents.stats.lower_bound == pytest.approx(with_incumbents.objective, rel=1e-12)
+    # The per-cluster diagnosis searches are counted apart from the joint search.
+    assert with_incumbents.stats.side_expanded == without.stats.side_expanded > 0
+
+
+@pytest.fixture(scope="module")
+def diagonal() -> mccd.Scenario:
+    return mccd.load_scenario(SCENARIOS / f"{DIAGONAL}.toml")
+
+
+#: Expansions that take the 8-move search of the diagonal scenario past its first probe (about
+#: 4,600 expansions) but nowhere near its end (it has not ended after 29,000).
+DIAGONAL_EXPANSIONS = 6000
+
+
+def test_an_expansion_limit_returns_the_incumbent_with_its_bound(diagonal):
+    r = mccd.plan(diagonal, max_expansions=DIAGONAL_EXPANSIONS)
+    assert r.status == "expansion_limit" and not r.solved and r.has_plan
+    assert r.stats.expanded == DIAGONAL_EXPANSIONS
+    assert 0 < r.stats.lower_bound <= r.objective
+    assert r.stats.side_expanded > 0 and r.stats.side_time_s > 0
+    assert len(r.cost_trace) >= 1 and r.stats.first_solution_s <= r.stats.time_s
+    assert _certified(diagonal, r)
+    plan = mccd.plan_result_to_plan(diagonal, r)
+    assert plan.status == "expansion_limit" and plan.gap is not None and plan.gap >= 0
+    # Without incumbents the same limit leaves nothing; the bound it proves is no better.
+    bare = mccd.plan(diagonal, max_expansions=DIAGONAL_EXPANSIONS, incumbents=False)
+    assert not bare.has_plan and 0 < bare.stats.lower_bound <= r.cost
+
+
+def test_the_new_users_scenario_gets_a_plan_within_its_budget(diagonal):
+    # The 8-move P44 search alone ran 600 s to 3.1 GB without a plan (issue 14); the 4-move
+    # plan takes 0.15 s. With incumbents a short budget ends with a certified plan and its bound.
+    r = mccd.plan(diagonal, time_limit=5.0)
+    assert r.has_plan and r.status in ("solved", "time_limit")
+    assert r.stats.lower_bound <= r.objective
+    assert _certified(diagonal, r)
+
+
+@pytest.mark.parametrize("weight", [1.2, 2.0])
+def test_suboptimality_bounds_the_cost_and_the_bound_holds(paper1, weight):
+    optimal = mccd.plan(paper1, moves=8, incumbents=False)
+    r = mccd.plan(paper1, moves=8, suboptimality=weight, incumbents=False)
+    assert r.solved
+    assert optimal.cost * (1 - 1e-12) <= r.cost <= weight * optimal.cost * (1 + 1e-12)
+    assert r.stats.lower_bound <= optimal.cost * (1 + 1e-12)
+    assert r.stats.expanded < optimal.stats.expanded
+    assert _certified(paper1, r)
+
+
+@pytest.mark.parametrize("bad", [0.99, math.inf, math.nan])
+def test_a_bad_suboptimality_is_refused_naming_the_field(paper1, bad):
+    with pytest.raises(mccd.InvalidInputError, match="suboptimality") as info:
+        mccd.plan(paper1, suboptimality=bad)
+    assert info.value.field == "suboptimality"
+
+
+def test_the_scenario_field_is_validated():
+    data = mccd.scenario.read_scenario_data(SCENARIOS / "paper_case2.toml")
+    data["planner"]["suboptimality"] = 0.5
+    with pytest.raises(mccd.InvalidInputError, match=r"planner\.suboptimality"):
+        mccd.scenario_from_dict(data)
+    data["planner"]["suboptimality"] = 1.5
+    assert mccd.scenario_from_dict(data).spec.planner.suboptimality == 1.5
+
+
+def test_cli_writes_the_incumbent_at_a_limit_and_exits_0(capsys, tmp_path):
+    out = tmp_path / "plan.json"
+    scenario = str(SCENARIOS / f"{DIAGONAL}.toml")
+    limit = str(DIAGONAL_EXPANSIONS)
+    code = main(["plan", scenario, "--out", str(out), "--max-expansions", limit, "--json"])
+    document = json.loads(capsys.readouterr().out)
+    assert code == 0 and out.exists()
+    assert document["plan"]["status"] == "expansion_limit" and document["plan"]["file"] == str(out)
+    assert document["plan"]["stats"]["lower_bound"] <= document["plan"]["cost"]
+    assert mccd.read_plan(out).status == "expansion_limit"
+    # --no-incumbents: the same limit leaves no plan (exit 4, nothing written).
+    out.unlink()
+    assert main(["plan", scenario, "--out", str(out), "--max-expansions", limit, "--no-incumbents"]) == 4
+    assert not out.exists()
+    capsys.readouterr()
+    assert main(["plan", scenario, "--out", str(out), "--suboptimality", "0.5"]) == 2
+    assert "--suboptimality" in capsys.readouterr().err
