@@ -112,6 +112,9 @@ def test_cli_writes_the_incumbent_at_a_limit_and_exits_0(capsys, tmp_path):
     assert document["plan"]["status"] == "expansion_limit" and document["plan"]["file"] == str(out)
     assert document["plan"]["stats"]["lower_bound"] <= document["plan"]["cost"]
     assert mccd.read_plan(out).status == "expansion_limit"
+    out.unlink()
+    assert main(["plan", scenario, "--out", str(out), "--max-expansions", limit]) == 0
+    assert "expansion_limit: the best plan found, within" in capsys.readouterr().out
     # --no-incumbents: the same limit leaves no plan (exit 4, nothing written).
     out.unlink()
     assert main(["plan", scenario, "--out", str(out), "--max-expansions", limit, "--no-incumbents"]) == 4

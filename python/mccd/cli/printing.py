@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import sys
 
 from rich.console import Console
@@ -46,6 +47,13 @@ def plan_line(plan: Plan, result: PlanResult) -> str:
         line += f", lower bound {plan.lower_bound:.6g}"
     if plan.gap is not None:
         line += f", gap {100 * plan.gap:.3g} %"
+    if not result.solved and math.isfinite(result.stats.lower_bound):
+        # A limit ended the search with its incumbent (docs/planning.md#incumbents).
+        line += (
+            f"; {result.status}: the best plan found, within "
+            f"{100 * (result.objective / result.stats.lower_bound - 1):.3g} % of the grid optimum "
+            f"(>= {result.stats.lower_bound:.6g})"
+        )
     if plan.refinement is not None:
         r = plan.refinement
         seed = "" if r["seed"] == r["input_planner"] else f", from the {r['seed']} plan"
