@@ -34,7 +34,8 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 
 DEFAULT_SCENARIOS = ("four_clusters_square_swap", "eight_sparse_clusters_uneven", "two_clusters_diagonal_box")
-FIELDS = ["scenario", "weight", "budget_s", "status", "cost", "lower_bound", "gap_pct", "wall_s", "expanded", "verified"]
+FIELDS = ["scenario", "weight", "budget_s", "status", "cost", "lower_bound", "gap_pct", "wall_s", "expanded"]
+FIELDS += ["verified"]
 
 
 def run_cell(path: Path, weight: float, budget: float, run_id: int) -> dict[str, Any]:
