@@ -436,3 +436,82 @@ TEST_CASE("independence detection refuses the non-additive joint cost") {
   CHECK_THROWS_WITH_AS(plan_independent_groups(checker, grid, start, start, PlannerSettings{}),
                        doctest::Contains("only for the additive"), InvalidInputError);
 }
+
+TEST_CASE("ClusterSwap's table-driven child heuristic equals Heuristic on every child") {
+  // The sorting network, the closed-form merge and the per-leader tables against the direct
+  // computation, for 1 to 5 clusters on both move sets and random (also far-apart) states.
+  test::Rng rng(4242);
+  int children = 0;
+  for (int trial = 0; trial < 60; ++trial) {
+    const int m = 1 + trial % 5;
+    const MoveSet set = trial % 2 ? MoveSet::Eight : MoveSet::Four;
+    Grid grid;
+    grid.nx = 6 + trial % 17;
+    grid.ny = 5 + (trial * 7) % 13;
+    grid.dx = 1.5;
+    grid.dy = trial % 3 == 0 ? 2.0 : 1.5;
+    SafetyProblem problem;
+    problem.airspace = {0, (grid.nx - 1) * grid.dx, 0, (grid.ny - 1) * grid.dy};
+    for (int j = 0; j < m; ++j)
+      problem.clusters.push_back({Triangle{Vec2(0, 0), Vec2(2, 0), Vec2(0, 2)}, 0.5, 0.4, 0.1, ""});
+    // A box NFZ in the middle: distance fields with detours and cut-off nodes.
+    const Vec2 mid((grid.nx - 1) * grid.dx / 2, (grid.ny - 1) * grid.dy / 2);
+    problem.nfzs.push_back(
+        make_convex_polygon({mid + Vec2(-1, -1), mid + Vec2(1, -1), mid + Vec2(1, 1), mid + Vec2(-1, 1)}, "nfz"));
+    const StepChecker checker(problem);
+    auto random_state = [&] {
+      std::vector<Cell> cells(static_cast<std::size_t>(6 * m));
+      std::uniform_int_distribution<int> ci(0, grid.nx - 1), ck(0, grid.ny - 1);
+      for (std::size_t c = 0; c < cells.size(); ++c) cells[c] = static_cast<Cell>(c % 2 ? ck(rng.gen) : ci(rng.gen));
+      return cells;
+    };
+    const std::vector<Cell> goal = random_state();
+    std::vector<Cell> base = random_state();
+    if (trial % 4 == 0) base = goal;  // counts at zero: the ties and the empty layers
+    PlannerSettings s;
+    s.moves = set;
+    s.heuristic = HeuristicKind::Max;
+    const Heuristic h_max(checker, grid, goal, s);
+    s.heuristic = HeuristicKind::Lattice;
+    const Heuristic h_lattice(checker, grid, goal, s);
+    ClusterSwap swap(h_max);
+    const int cluster = trial % m;
+    swap.prepare(base.data(), cluster);
+    const auto& lm = leader_moves(set);
+    const int n = static_cast<int>(lm.size());
+    for (int a = 0; a < n; ++a)
+      for (int b = 0; b < n; ++b)
+        for (int c = 0; c < n; ++c) {
+          const int ids[3] = {a, b, c};
+          std::vector<Cell> child = base;
+          bool inside = true;
+          for (int l = 0; l < 3; ++l) {
+            const int leader = 3 * cluster + l;
+            const int i = base[2 * leader] + lm[ids[l]][0], k = base[2 * leader + 1] + lm[ids[l]][1];
+            inside = inside && i >= 0 && k >= 0 && i < grid.nx && k < grid.ny;
+            child[2 * leader] = static_cast<Cell>(i);
+            child[2 * leader + 1] = static_cast<Cell>(k);
+          }
+          if (!inside) continue;
+          for (int l = 0; l < 3; ++l) CHECK(swap.inside(l, ids[l]));
+          ++children;
+          CHECK(swap.lattice(a, b, c) == doctest::Approx(h_lattice(child.data())).epsilon(1e-12));
+          double d_sq = 0, d_all = 0;
+          for (int l = 0; l < 3 * m; ++l) {
+            const double d = h_max.leader_distance(l, child[2 * l], child[2 * l + 1]);
+            (l / 3 == cluster ? d_sq : d_all) += d * d;
+          }
+          if (std::isfinite(d_sq)) {
+            CHECK(swap.cluster_distance_sq(a, b, c) == doctest::Approx(d_sq).epsilon(1e-12));
+          } else {
+            CHECK(std::isinf(swap.cluster_distance_sq(a, b, c)));
+          }
+          if (std::isfinite(d_all)) {
+            CHECK(swap.before_sq + swap.after_sq == doctest::Approx(d_all).epsilon(1e-12));
+          } else {
+            CHECK(std::isinf(swap.before_sq + swap.after_sq));
+          }
+        }
+  }
+  CHECK(children > 10000);
+}

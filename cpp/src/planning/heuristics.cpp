@@ -31,8 +31,11 @@ Heuristic::Heuristic(const StepChecker& checker, const Grid& grid, const std::ve
                      const PlannerSettings& settings)
     : grid_(grid), goal_(goal), settings_(settings), leaders_(static_cast<int>(goal.size() / 2)) {
   step_ = std::min(grid.dx, grid.dy);
+  nodes_ = static_cast<std::size_t>(grid.nx) * static_cast<std::size_t>(grid.ny);
   sqrt_int_.resize(goal.size() + 1);
   for (std::size_t k = 0; k < sqrt_int_.size(); ++k) sqrt_int_[k] = std::sqrt(static_cast<double>(k));
+  weight_.assign(sqrt_int_.size(), 0.0);
+  for (std::size_t k = 1; k < sqrt_int_.size(); ++k) weight_[k] = sqrt_int_[k] - sqrt_int_[k - 1];
   if (settings.heuristic == HeuristicKind::Max) build_fields(checker);
 }
 
@@ -86,11 +89,6 @@ void Heuristic::build_fields(const StepChecker& checker) {
   // float rounding must not overestimate: nudge every finite distance down by a relative 1e-6.
   for (float& v : fields_)
     if (std::isfinite(v)) v = static_cast<float>(static_cast<double>(v) * (1 - 1e-6));
-}
-
-double Heuristic::leader_distance(int leader, int i, int k) const {
-  const std::size_t nodes = static_cast<std::size_t>(grid_.nx) * static_cast<std::size_t>(grid_.ny);
-  return fields_[static_cast<std::size_t>(leader) * nodes + static_cast<std::size_t>(k) * grid_.nx + i];
 }
 
 double Heuristic::lattice(const Cell* state) const {
@@ -225,35 +223,64 @@ double Heuristic::lattice_completion_bound(const Cell* state, int first_free, do
   return best;
 }
 
+ClusterSwap::ClusterSwap(const Heuristic& h)
+    : h_(h),
+      moves_(static_cast<int>(leader_moves(h.settings_.moves).size())),
+      per_leader_(h.settings_.moves == MoveSet::Four ? 1 : 2),
+      parts_(static_cast<std::size_t>(3 * moves_)) {}
+
 void ClusterSwap::prepare(const Cell* base, int cluster) {
   cluster_ = cluster;
-  const bool four = h_.settings_.moves == MoveSet::Four;
-  if (++generation_ == 0) {  // wrapped: forget every stamp
-    std::fill(stamp_.begin(), stamp_.end(), 0u);
-    generation_ = 1;
-  }
-  for (int l = 0; l < 3; ++l) {
-    const int g = 2 * (3 * cluster + l);
-    const int nx = std::abs(base[g] - h_.goal_[g]), ny = std::abs(base[g + 1] - h_.goal_[g + 1]);
-    if (four) {
-      base_counts_[l] = nx + ny;
+  const auto& lm = leader_moves(h_.settings_.moves);
+  auto counts = [&](int leader, int i, int k, int* out) {
+    const int nx = std::abs(i - h_.goal_[2 * leader]), ny = std::abs(k - h_.goal_[2 * leader + 1]);
+    if (per_leader_ == 1) {
+      out[0] = nx + ny;
     } else {
-      base_counts_[2 * l] = nx;
-      base_counts_[2 * l + 1] = ny;
+      out[0] = nx;
+      out[1] = ny;
+    }
+  };
+  for (int l = 0; l < 3; ++l) {
+    const int leader = 3 * cluster + l;
+    const int i0 = base[2 * leader], k0 = base[2 * leader + 1];
+    for (int a = 0; a < moves_; ++a) {
+      LeaderPart& p = parts_[static_cast<std::size_t>(l * moves_ + a)];
+      const int i = i0 + lm[static_cast<std::size_t>(a)][0], k = k0 + lm[static_cast<std::size_t>(a)][1];
+      p.inside = i >= 0 && k >= 0 && i < h_.grid_.nx && k < h_.grid_.ny;
+      if (!p.inside) continue;
+      p.cells[0] = static_cast<Cell>(i);
+      p.cells[1] = static_cast<Cell>(k);
+      counts(leader, i, k, p.counts);
+      p.distance_sq = 0;
+      if (!h_.fields_.empty()) {
+        const double d = h_.leader_distance(leader, i, k);
+        p.distance_sq = d * d;
+      }
     }
   }
   others_.clear();
   for (int l = 0; l < h_.leaders_; ++l) {
     if (l / 3 == cluster) continue;
-    const int nx = std::abs(base[2 * l] - h_.goal_[2 * l]), ny = std::abs(base[2 * l + 1] - h_.goal_[2 * l + 1]);
-    if (four) {
-      others_.push_back(nx + ny);
-    } else {
-      others_.push_back(nx);
-      others_.push_back(ny);
-    }
+    int c[2];
+    counts(l, base[2 * l], base[2 * l + 1], c);
+    others_.insert(others_.end(), c, c + per_leader_);
   }
   std::sort(others_.begin(), others_.end(), std::greater<>());
+  // shifted_[i][r] = sum_{j <= r} o_j w_(j + i): the first r other counts, each i ranks down.
+  const int no = static_cast<int>(others_.size());
+  const int count = 3 * per_leader_;
+  shifted_.resize(static_cast<std::size_t>(count + 1) * (no + 1));
+  for (int i = 0; i <= count; ++i) {
+    double* row = shifted_.data() + static_cast<std::size_t>(i) * (no + 1);
+    row[0] = 0;
+    for (int j = 1; j <= no; ++j) row[j] = row[j - 1] + others_[j - 1] * h_.weight_[static_cast<std::size_t>(j + i)];
+  }
+  for (LeaderPart& p : parts_)
+    for (int q = 0; q < per_leader_; ++q) {
+      const auto above = std::upper_bound(others_.begin(), others_.end(), p.counts[q], std::greater<>());
+      p.packed[q] = (static_cast<std::int64_t>(p.counts[q]) << 32) | (above - others_.begin());
+    }
   before_sq = after_sq = 0;
   if (h_.fields_.empty()) return;
   for (int l = 0; l < h_.leaders_; ++l) {
@@ -263,50 +290,44 @@ void ClusterSwap::prepare(const Cell* base, int cluster) {
   }
 }
 
-double ClusterSwap::lattice(const Cell* cells6) const {
-  const bool four = h_.settings_.moves == MoveSet::Four;
-  int mine[6];
-  int count = 0;
-  for (int l = 0; l < 3; ++l) {
-    const int g = 2 * (3 * cluster_ + l);
-    const int nx = std::abs(cells6[2 * l] - h_.goal_[g]), ny = std::abs(cells6[2 * l + 1] - h_.goal_[g + 1]);
-    if (four) {
-      mine[count++] = nx + ny;
-    } else {
-      mine[count++] = nx;
-      mine[count++] = ny;
-    }
+double ClusterSwap::lattice(int a, int b, int c) const {
+  // h*/s = sum_k w_k n_(k) over all counts sorted in decreasing order, w_k = sqrt(k) - sqrt(k-1)
+  // (Abel summation of the header's formula). The cluster's counts m_1 >= ... go to merged ranks
+  // above_i + i (above: other counts >= m_i); the other counts between above_i and above_(i+1)
+  // move down by i ranks, which shifted_ sums in closed form.
+  const LeaderPart* p[3] = {&part(0, a), &part(1, b), &part(2, c)};
+  const int count = 3 * per_leader_;
+  // (count, above) packed so that one comparison sorts both; a branch-free sorting network.
+  std::int64_t v[6] = {0, 0, 0, 0, 0, 0};
+  for (int l = 0; l < 3; ++l)
+    for (int q = 0; q < per_leader_; ++q) v[per_leader_ * l + q] = p[l]->packed[q];
+  auto order = [&v](int x, int y) {  // v[x] >= v[y] afterwards
+    const std::int64_t hi = std::max(v[x], v[y]), lo = std::min(v[x], v[y]);
+    v[x] = hi;
+    v[y] = lo;
+  };
+  if (count == 3) {
+    order(0, 1), order(1, 2), order(0, 1);
+  } else {
+    order(0, 5), order(1, 3), order(2, 4), order(1, 2), order(3, 4), order(0, 3);
+    order(2, 5), order(0, 1), order(2, 3), order(4, 5), order(1, 2), order(3, 4);
   }
-  int key = 0;
-  for (int i = count - 1; i >= 0; --i) key = 3 * key + (mine[i] - base_counts_[i] + 1);
-  if (stamp_[static_cast<std::size_t>(key)] == generation_) return memo_[static_cast<std::size_t>(key)];
-  for (int i = 1; i < count; ++i)  // insertion sort, decreasing: at most 6 values
-    for (int k = i; k > 0 && mine[k - 1] < mine[k]; --k) std::swap(mine[k - 1], mine[k]);
-  // Merge the two decreasing lists: h* = s sum_k sqrt(k) (n_(k) - n_(k+1)).
+  int value[6], above[6];
+  for (int i = 0; i < count; ++i) {
+    value[i] = static_cast<int>(v[i] >> 32);
+    above[i] = static_cast<int>(v[i] & 0xffffffff);
+  }
+  const int stride = static_cast<int>(others_.size()) + 1;
   double h = 0;
-  std::size_t a = 0;
-  int b = 0, k = 0, current = -1;
-  const std::size_t na = others_.size();
-  while (a < na || b < count) {
-    const int v = (b >= count || (a < na && others_[a] >= mine[b])) ? others_[a++] : mine[b++];
-    if (v == 0) break;
-    if (current >= 0) h += h_.sqrt_int_[static_cast<std::size_t>(k)] * (current - v);
-    current = v;
-    ++k;
+  int from = 0;  // others before rank `from` are already summed
+  for (int i = 0; i < count; ++i) {
+    const double* shifted = shifted_.data() + static_cast<std::size_t>(i) * stride;
+    h += shifted[above[i]] - shifted[from] + value[i] * h_.weight_[static_cast<std::size_t>(above[i] + i + 1)];
+    from = above[i];
   }
-  if (current > 0) h += h_.sqrt_int_[static_cast<std::size_t>(k)] * current;
-  stamp_[static_cast<std::size_t>(key)] = generation_;
-  memo_[static_cast<std::size_t>(key)] = h_.step_ * h;
+  const double* shifted = shifted_.data() + static_cast<std::size_t>(count) * stride;
+  h += shifted[stride - 1] - shifted[from];
   return h_.step_ * h;
-}
-
-double ClusterSwap::cluster_distance_sq(const Cell* cells6) const {
-  double acc = 0;
-  for (int l = 0; l < 3; ++l) {
-    const double d = h_.leader_distance(3 * cluster_ + l, cells6[2 * l], cells6[2 * l + 1]);
-    acc += d * d;
-  }
-  return acc;
 }
 
 }  // namespace mccd

@@ -35,9 +35,9 @@ double seconds_since(Clock::time_point t0) { return std::chrono::duration<double
 
 // One cluster's move: the displacement of its three leaders in grid cells.
 struct ClusterMove {
-  std::array<Cell, 6> delta{};
-  double squared = 0;  // squared Euclidean length of the move in R^6 (m^2)
-  double length = 0;   // sum of the three leaders' lengths (m)
+  std::array<std::uint8_t, 3> leader{};  // each leader's move in leader_moves()
+  double squared = 0;                    // squared Euclidean length of the move in R^6 (m^2)
+  double length = 0;                     // sum of the three leaders' lengths (m)
 };
 
 std::vector<ClusterMove> cluster_moves(const Grid& grid, MoveSet set) {
@@ -51,9 +51,8 @@ std::vector<ClusterMove> cluster_moves(const Grid& grid, MoveSet set) {
         ClusterMove mv;
         const int ids[3] = {a, b, c};
         for (int l = 0; l < 3; ++l) {
+          mv.leader[static_cast<std::size_t>(l)] = static_cast<std::uint8_t>(ids[l]);
           const auto& d = lm[static_cast<std::size_t>(ids[l])];
-          mv.delta[2 * l] = static_cast<Cell>(d[0]);
-          mv.delta[2 * l + 1] = static_cast<Cell>(d[1]);
           const double sx = d[0] * grid.dx, sy = d[1] * grid.dy;
           mv.squared += sx * sx + sy * sy;
           mv.length += std::sqrt(sx * sx + sy * sy);
@@ -75,9 +74,13 @@ struct ClusterKeyHash {
     return static_cast<std::size_t>(h ^ (h >> 29));
   }
 };
-// Two bits per move: known, valid.
+// Per cluster configuration: two bits per move (known, valid) and, built on first use, the moves
+// that stay on the grid with reachable goals, by squared length class, then by the leaders'
+// summed squared obstacle-aware distances (the order of the obstacle bound within a class).
 struct MoveVerdicts {
   std::vector<std::uint64_t> known, valid;
+  std::vector<std::uint16_t> order;
+  std::vector<std::uint16_t> class_end;  // order[class_end[c - 1] .. class_end[c]) is class c
 };
 
 // An open-list entry asks for the children of a node whose key lies in (lo, f]: partial
@@ -140,6 +143,16 @@ class JointSearch {
     weight_ = settings.suboptimality;
     has_fields_ = heuristic_.has_leader_fields();
     for (int k = 0; k < m_; ++k) swap_.emplace_back(heuristic_);
+    candidates_.resize(static_cast<std::size_t>(m_));
+    leader_move_count_ = static_cast<int>(leader_moves(settings.moves).size());
+    ordered_ = fast_joint_ && has_fields_ && settings.move_cache;
+    for (const ClusterMove& mv : moves_)
+      if (std::find(class_squared_.begin(), class_squared_.end(), mv.squared) == class_squared_.end())
+        class_squared_.push_back(mv.squared);
+    std::sort(class_squared_.begin(), class_squared_.end());
+    for (const ClusterMove& mv : moves_)
+      move_class_.push_back(static_cast<std::uint8_t>(
+          std::find(class_squared_.begin(), class_squared_.end(), mv.squared) - class_squared_.begin()));
     scratch_.assign(static_cast<std::size_t>(m_ + 1) * width_, 0);
     parent_scratch_.assign(static_cast<std::size_t>(m_ + 1) * width_, 0);
   }
@@ -317,21 +330,92 @@ class JointSearch {
 
   Vec2 position(const Cell* cells, int leader) const { return grid_.point(cells[2 * leader], cells[2 * leader + 1]); }
 
+  MoveVerdicts& verdicts(int j, const Cell* cells) {
+    ClusterKey key;
+    std::copy(cells, cells + 6, key.cells.begin());
+    key.cluster = j;
+    auto it = cache_.find(key);
+    if (it == cache_.end()) {
+      it = cache_
+               .emplace(
+                   key,
+                   MoveVerdicts{std::vector<std::uint64_t>(words_, 0), std::vector<std::uint64_t>(words_, 0), {}, {}})
+               .first;
+    }
+    return it->second;
+  }
+
+  // The obstacle-aware part of a child's f (an admissible lower bound on it): the step of squared
+  // length `partial` so far, `assigned` the squared distances of the leaders moved so far, `rest`
+  // those of the others. It increases with `partial` and with `assigned`.
+  static double obstacle_bound(bool last, double g, double partial, double assigned, double rest) {
+    if (last) return g + std::sqrt(partial) + std::sqrt(assigned + rest);
+    // Minkowski on (assigned step, assigned leaders' distances) as one component: every
+    // completion costs at least sqrt((sqrt(S_a) + sqrt(D_assigned))^2 + D_rest).
+    const double a = std::sqrt(partial) + std::sqrt(assigned);
+    return g + std::sqrt(a * a + rest);
+  }
+
+  // The moves of cluster `level` worth looking at in this expansion, in move order: with the
+  // ordered enumeration, a class's scan stops at its first move whose obstacle bound's key is
+  // above hi (that key is the class's deferred key: the later ones are no lower).
+  void candidate_moves(int level, const Cell* old_k, const ClusterSwap& swap, bool last, double g, double partial,
+                       double hi, Deferred& next, std::vector<std::uint16_t>& out) {
+    out.clear();
+    if (!ordered_) {
+      for (int a = 0, mi = 0; a < leader_move_count_; ++a)
+        for (int b = 0; b < leader_move_count_; ++b)
+          for (int c = 0; c < leader_move_count_; ++c, ++mi)
+            if (swap.inside(0, a) && swap.inside(1, b) && swap.inside(2, c))
+              out.push_back(static_cast<std::uint16_t>(mi));
+      return;
+    }
+    MoveVerdicts& v = verdicts(level, old_k);
+    if (v.order.empty() && v.class_end.empty()) build_order(swap, v);
+    for (std::size_t c = 0, begin = 0; c < v.class_end.size(); begin = v.class_end[c++]) {
+      const double p = partial + class_squared_[c];
+      for (std::size_t o = begin; o < v.class_end[c]; ++o) {
+        const ClusterMove& mv = moves_[v.order[o]];
+        const double assigned = swap.before_sq + swap.cluster_distance_sq(mv.leader[0], mv.leader[1], mv.leader[2]);
+        const double f = obstacle_bound(last, g, p, assigned, swap.after_sq);
+        if (f >= upper_) break;
+        const double key = key_of(f, g);
+        if (key > hi) {
+          next.add(key, f);
+          break;
+        }
+        out.push_back(v.order[o]);
+      }
+    }
+    std::sort(out.begin(), out.end());
+  }
+
+  void build_order(const ClusterSwap& swap, MoveVerdicts& v) {
+    std::vector<std::pair<double, std::uint16_t>> items;
+    v.class_end.assign(class_squared_.size(), 0);
+    for (std::size_t c = 0; c < class_squared_.size(); ++c) {
+      items.clear();
+      for (std::size_t mi = 0; mi < moves_.size(); ++mi) {
+        const ClusterMove& mv = moves_[mi];
+        if (move_class_[mi] != c || !swap.inside(0, mv.leader[0]) || !swap.inside(1, mv.leader[1]) ||
+            !swap.inside(2, mv.leader[2]))
+          continue;
+        const double dk = swap.cluster_distance_sq(mv.leader[0], mv.leader[1], mv.leader[2]);
+        if (std::isfinite(dk)) items.push_back({dk, static_cast<std::uint16_t>(mi)});
+      }
+      std::sort(items.begin(), items.end());
+      for (const auto& item : items) v.order.push_back(item.second);
+      v.class_end[c] = static_cast<std::uint16_t>(v.order.size());
+    }
+    order_bytes_ += v.order.capacity() * sizeof(std::uint16_t) + v.class_end.capacity() * sizeof(std::uint16_t);
+  }
+
   bool cluster_ok(int j, const Cell* old_cells, std::size_t mi, const Triangle& from3, const Triangle& to3) {
     if (!s_.move_cache) {
       ++stats_.step_checks;
       return checker_.cluster_step_valid(j, from3.data(), to3.data());
     }
-    ClusterKey key;
-    std::copy(old_cells, old_cells + 6, key.cells.begin());
-    key.cluster = j;
-    auto it = cache_.find(key);
-    if (it == cache_.end()) {
-      it = cache_
-               .emplace(key, MoveVerdicts{std::vector<std::uint64_t>(words_, 0), std::vector<std::uint64_t>(words_, 0)})
-               .first;
-    }
-    MoveVerdicts& v = it->second;
+    MoveVerdicts& v = verdicts(j, old_cells);
     const std::uint64_t bit = 1ull << (mi & 63);
     if (v.known[mi >> 6] & bit) {
       ++stats_.cache_hits;
@@ -358,41 +442,46 @@ class JointSearch {
     Cell* child = scratch_.data() + static_cast<std::size_t>(level + 1) * width_;
     const Cell* old_k = old + 6 * level;
     const bool last = level + 1 == m_;
-    if (fast_joint_) swap_[level].prepare(mixed, level);
+    ClusterSwap& swap = swap_[level];
+    swap.prepare(mixed, level);
     Deferred next;
     Triangle from3, to3;
     for (int l = 0; l < 3; ++l) from3[l] = position(old_k, l);
-    for (std::size_t mi = 0; mi < moves_.size(); ++mi) {
+    std::vector<std::uint16_t>& candidates = candidates_[static_cast<std::size_t>(level)];
+    candidate_moves(level, old_k, swap, last, g, partial, hi, next, candidates);
+    std::copy(mixed, mixed + width_, child);  // the expansion changes only cluster `level`'s cells
+    Cell* block = child + 6 * level;
+    for (const std::uint16_t mi : candidates) {
       const ClusterMove& mv = moves_[mi];
-      bool inside = true;
-      std::copy(mixed, mixed + width_, child);
-      for (int c = 0; c < 6 && inside; ++c) {
-        const int v = old_k[c] + mv.delta[c];
-        inside = v >= 0 && v < ((c & 1) ? grid_.ny : grid_.nx);
-        child[6 * level + c] = static_cast<Cell>(v);
-      }
-      if (!inside) continue;
+      const int a = mv.leader[0], b = mv.leader[1], c = mv.leader[2];
+      for (int l = 0; l < 3; ++l)
+        std::copy(swap.cells(l, mv.leader[l]), swap.cells(l, mv.leader[l]) + 2, block + 2 * l);
       const double next_partial = partial + (s_.cost == CostKind::Joint ? mv.squared : mv.length);
       if (last && next_partial == 0) continue;  // every leader stays: not a step
       // The child's f first (cheap); the certified checks only for children generated now.
       double h, f;
       if (fast_joint_) {
         // Heuristic parts of the child from the other clusters' precomputed part.
-        const double lat = swap_[level].lattice(child + 6 * level);
-        const double dk = has_fields_ ? swap_[level].cluster_distance_sq(child + 6 * level) : 0.0;
-        const double assigned = swap_[level].before_sq + dk, rest = swap_[level].after_sq;
+        const double dk = has_fields_ ? swap.cluster_distance_sq(a, b, c) : 0.0;
+        const double assigned = swap.before_sq + dk, rest = swap.after_sq;
         if (!std::isfinite(assigned + rest)) continue;
+        if (has_fields_) {
+          // The obstacle-aware part alone often puts the child past the window: its f is then
+          // deferred with that lower bound (a re-expansion computes the rest).
+          const double f_obstacle = obstacle_bound(last, g, next_partial, assigned, rest);
+          if (f_obstacle >= upper_) continue;
+          if (key_of(f_obstacle, g) > hi) {
+            next.add(key_of(f_obstacle, g), f_obstacle);
+            continue;
+          }
+        }
+        const double lat = swap.lattice(a, b, c);
         h = has_fields_ ? std::max(lat, std::sqrt(assigned + rest)) : lat;
         if (last) {
           f = g + std::sqrt(next_partial) + h;
         } else {
           f = std::max(f_node, g + heuristic_.lattice_completion_bound(child, 3 * (level + 1), next_partial));
-          if (has_fields_) {
-            // Minkowski on (assigned step, assigned leaders' distances) as one component: every
-            // completion costs at least sqrt((sqrt(S_a) + sqrt(D_assigned))^2 + D_rest).
-            const double a = std::sqrt(next_partial) + std::sqrt(assigned);
-            f = std::max(f, g + std::sqrt(a * a + rest));
-          }
+          if (has_fields_) f = std::max(f, obstacle_bound(false, g, next_partial, assigned, rest));
         }
       } else {
         h = heuristic_(child);
@@ -406,6 +495,9 @@ class JointSearch {
         continue;
       }
       if (key <= lo && (last || s_.operator_decomposition)) continue;  // generated by an earlier expansion
+      // A full child already reached as cheaply needs no certified checks: it would be dropped.
+      const int known = last ? table_.find(child, pool_) : -1;
+      if (known >= 0 && g + step_cost(next_partial) >= g_[known]) continue;
       for (int l = 0; l < 3; ++l) to3[l] = position(child + 6 * level, l);
       if (!cluster_ok(level, old_k, mi, from3, to3)) continue;
       bool pairs_ok = true;
@@ -420,7 +512,7 @@ class JointSearch {
       }
       if (!pairs_ok) continue;
       if (last) {
-        add_child(parent, g + step_cost(next_partial), h, key, child);
+        add_child(parent, g + step_cost(next_partial), h, key, child, known);
       } else if (s_.operator_decomposition) {
         if (!can_grow(inters_) || !can_grow(inter_pool_, static_cast<std::size_t>(width_))) return next;
         const int idx = static_cast<int>(inters_.size());
@@ -436,10 +528,9 @@ class JointSearch {
     return next;
   }
 
-  void add_child(int parent, double g, double h, double key, const Cell* cells) {
-    const int found = table_.find(cells, pool_);
+  // `found`: the child's index in the table, or -1 when it is new.
+  void add_child(int parent, double g, double h, double key, const Cell* cells, int found) {
     if (found >= 0) {
-      if (g >= g_[found]) return;
       if (closed_[found]) {
         closed_[found] = 0;
         ++stats_.reopened;
@@ -460,7 +551,8 @@ class JointSearch {
                             parent_.capacity() * sizeof(int) + closed_.capacity() + table_.memory_bytes() +
                             inter_pool_.capacity() * sizeof(Cell) + inters_.capacity() * sizeof(Intermediate) +
                             open_.size() * sizeof(Entry) * 2 + heuristic_.memory_bytes()) +
-        static_cast<double>(cache_.size()) * static_cast<double>(sizeof(ClusterKey) + 2 * words_ * 8 + 64);
+        static_cast<double>(cache_.size()) * static_cast<double>(sizeof(ClusterKey) + 2 * words_ * 8 + 64) +
+        static_cast<double>(order_bytes_);
     return bytes / (1024.0 * 1024.0);
   }
 
@@ -529,16 +621,22 @@ class JointSearch {
   detail::StateTable table_;
   std::vector<Intermediate> inters_;
   std::vector<Cell> inter_pool_;
-  bool memory_hit_ = false;           // a structure would have grown past max_memory_mb
-  double window_ = 0;                 // partial expansion generates children with f <= F + window_
-  bool fast_joint_ = false;           // joint cost with lattice parts: use ClusterSwap
-  bool has_fields_ = false;           // obstacle-aware leader distances available
-  std::vector<ClusterSwap> swap_;     // per level
-  std::vector<Cell> scratch_;         // per level: the joint state being assembled
-  std::vector<Cell> parent_scratch_;  // per level: the expanded full node's state
-  std::vector<Entry> open_;           // a binary heap (EntryOrder), kept as a vector for lower_bound()
-  double weight_ = 1;                 // suboptimality W
-  double upper_ = kInf;               // the incumbent's cost
+  bool memory_hit_ = false;                             // a structure would have grown past max_memory_mb
+  double window_ = 0;                                   // partial expansion generates children with f <= F + window_
+  bool fast_joint_ = false;                             // joint cost with lattice parts: use ClusterSwap
+  bool has_fields_ = false;                             // obstacle-aware leader distances available
+  std::vector<ClusterSwap> swap_;                       // per level: the children's heuristic parts and cells
+  std::vector<std::vector<std::uint16_t>> candidates_;  // per level: the moves an expansion looks at
+  int leader_move_count_ = 0;
+  bool ordered_ = false;                  // enumerate moves by obstacle bound (MoveVerdicts::order)
+  std::vector<double> class_squared_;     // the distinct squared lengths of cluster moves, increasing
+  std::vector<std::uint8_t> move_class_;  // per move: its index in class_squared_
+  std::size_t order_bytes_ = 0;           // held by MoveVerdicts::order and class_end
+  std::vector<Cell> scratch_;             // per level: the joint state being assembled
+  std::vector<Cell> parent_scratch_;      // per level: the expanded full node's state
+  std::vector<Entry> open_;               // a binary heap (EntryOrder), kept as a vector for lower_bound()
+  double weight_ = 1;                     // suboptimality W
+  double upper_ = kInf;                   // the incumbent's cost
   std::vector<std::vector<Vec2>> incumbent_;
   std::vector<CostSample> trace_;  // improvements of the best known plan's cost
   double lost_bound_ = kInf;       // the smallest f of an expansion cut short by the memory limit

@@ -23,6 +23,7 @@
 /// * Sum cost: sum_l d_l (obstacle-aware), or sum of octile / Manhattan distances (lattice), or of
 ///   Euclidean distances: each is a sum of per-leader consistent bounds.
 /// A leader whose goal cannot be reached in its own graph gives h = +inf: the state is dead.
+#include <cstdint>
 #include <vector>
 
 #include "mccd/planning/grid.hpp"
@@ -42,7 +43,9 @@ class Heuristic {
   double operator()(const Cell* state) const;
 
   /// Leader l's obstacle-aware distance to its goal from node (i, k) (metres, +inf unreachable).
-  double leader_distance(int leader, int i, int k) const;
+  double leader_distance(int leader, int i, int k) const {
+    return fields_[static_cast<std::size_t>(leader) * nodes_ + static_cast<std::size_t>(k) * grid_.nx + i];
+  }
   bool has_leader_fields() const { return !fields_.empty(); }
   /// Lower bound on (cost of the current step) + h*(after it) for an operator-decomposition
   /// node: leaders before `first_free` have moved (squared step length so far `assigned_sq`),
@@ -66,35 +69,51 @@ class Heuristic {
   int leaders_ = 0;
   double step_ = 1;               // min(dx, dy)
   std::vector<double> sqrt_int_;  // sqrt(k), k = 0..6m
+  std::vector<double> weight_;    // sqrt(k) - sqrt(k - 1), k = 1..6m (weight_[0] = 0)
   std::vector<float> fields_;     // leaders_ x (nx * ny)
+  std::size_t nodes_ = 0;         // nx * ny
 };
 
 /// Fast heuristic parts of children that differ from a base state only in one cluster's
 /// coordinates (the operator-decomposition expansion): the other clusters' part is computed once
-/// per expansion. Joint cost, lattice and obstacle-aware parts, exactly as Heuristic computes them.
+/// per expansion, and each of the cluster's leaders' parts once per leader move, so that a child
+/// (leader moves a, b, c of leader_moves()) costs three table lookups. Joint cost, lattice and
+/// obstacle-aware parts, exactly as Heuristic computes them.
 class ClusterSwap {
  public:
-  explicit ClusterSwap(const Heuristic& h) : h_(h) {}
+  explicit ClusterSwap(const Heuristic& h);
   /// Base state (6m coordinates) and the cluster whose coordinates the children change.
   void prepare(const Cell* base, int cluster);
-  /// Lattice h* of the child whose cluster coordinates are `cells6`.
-  double lattice(const Cell* cells6) const;
-  /// Sum of d_l^2 over the cluster's three leaders at `cells6` (+inf when one is cut off).
-  double cluster_distance_sq(const Cell* cells6) const;
+  /// True when leader l's move a stays on the grid; its new cells are cells(l, a)[0..1].
+  bool inside(int l, int a) const { return part(l, a).inside; }
+  const Cell* cells(int l, int a) const { return part(l, a).cells; }
+  /// Lattice h* of the child whose leaders took moves a, b, c.
+  double lattice(int a, int b, int c) const;
+  /// Sum of d_l^2 over the cluster's three leaders in that child (+inf when one is cut off).
+  double cluster_distance_sq(int a, int b, int c) const {
+    return part(0, a).distance_sq + part(1, b).distance_sq + part(2, c).distance_sq;
+  }
   double before_sq = 0;  ///< sum of d_l^2 over clusters before `cluster` (+inf when cut off)
   double after_sq = 0;   ///< the same over clusters after it
 
  private:
+  struct LeaderPart {
+    Cell cells[2] = {0, 0};
+    bool inside = false;
+    int counts[2] = {0, 0};  // the leader's lattice counts (1 with 4 moves, 2 with 8)
+    // Per count: count << 32 | how many of the other clusters' counts are >= it.
+    std::int64_t packed[2] = {0, 0};
+    double distance_sq = 0;  // d_l^2 (+inf when cut off)
+  };
+  const LeaderPart& part(int l, int a) const { return parts_[static_cast<std::size_t>(l * moves_ + a)]; }
+
   const Heuristic& h_;
   int cluster_ = 0;
-  std::vector<int> others_;  // the other coordinates' (or leaders') counts, decreasing
-  // Memo of lattice() within one expansion: each of the cluster's counts is its base count -1,
-  // 0 or +1, so a child's counts have one of 3^6 (3^3 with 4 moves) patterns. A stamp marks the
-  // entries of the current expansion, so nothing is cleared between expansions.
-  int base_counts_[6] = {0, 0, 0, 0, 0, 0};
-  mutable std::vector<double> memo_ = std::vector<double>(729, 0.0);
-  mutable std::vector<unsigned> stamp_ = std::vector<unsigned>(729, 0u);
-  unsigned generation_ = 0;
+  int moves_ = 0;                  // leader moves per leader
+  int per_leader_ = 2;             // lattice counts per leader
+  std::vector<LeaderPart> parts_;  // 3 x moves_
+  std::vector<int> others_;        // the other clusters' counts, decreasing
+  std::vector<double> shifted_;    // (3 per_leader_ + 1) x (others + 1): see prepare()
 };
 
 }  // namespace mccd
