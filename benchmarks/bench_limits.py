@@ -15,7 +15,8 @@ With --sweep, only the time-limit overshoot, of every OMPL planner on every bund
 1..--runs (a run that has not returned after --guard seconds is killed and counted as hung, its
 overshoot as at least guard - limit: OMPL 1.5's informed sampler once looped for minutes).
 
-Target (the old timed tests): overshoot and latencies <= 10 % of the limit + 0.5 s.
+Targets: time-limit overshoot <= 10 % of the limit + 0.1 s (issue 14, also with operator
+decomposition off: the `astar-od-off` rows); progress-stop and Ctrl-C latencies <= 10 % + 0.5 s.
 Writes benchmarks/results/bench_limits.{csv,json} (bench_limits_sweep.* with --sweep).
 
     python benchmarks/bench_limits.py [--runs 5] [--limit 1.0] [--sweep] [--guard 60]
@@ -40,8 +41,15 @@ ROOT = Path(__file__).resolve().parents[1]
 SCENARIOS = ROOT / "scenarios"
 RESULTS = ROOT / "benchmarks" / "results"
 
+#: Issue 14's target for the time limit: overshoot <= 10 % of the limit + this (the latencies: + 0.5 s).
+TIME_LIMIT_SLACK_S = 0.1
+#: The pseudo-planner name of the A* with operator decomposition off.
+OD_OFF = "astar-od-off"
+
 # One measurement in a fresh process; prints a JSON number (seconds).
-_PROBE = """
+_PROBE = (
+    f"OD_OFF = {OD_OFF!r}\n"
+    + """
 import json, os, signal, sys, threading, time
 import mccd
 kind, planner, scenario_path, moves, limit, seed = sys.argv[1:7]
@@ -49,9 +57,12 @@ seed = None if seed == "-" else int(seed)
 scenario = mccd.load_scenario(scenario_path)
 moves = None if moves == "-" else int(moves)
 limit = float(limit)
+options = {}
+if planner == OD_OFF:  # the A* without operator decomposition: long enumerations in one expansion
+    planner, options = "astar", {"operator_decomposition": False}
 if kind == "time_limit":
     t0 = time.perf_counter()
-    result = mccd.plan(scenario, planner=planner, moves=moves, time_limit=limit, seed=seed)
+    result = mccd.plan(scenario, planner=planner, moves=moves, time_limit=limit, seed=seed, **options)
     assert seed is not None or result.status in ("time_limit", "no_solution"), result.status
     print(json.dumps(time.perf_counter() - t0 - limit))
 elif kind == "progress_stop":
@@ -59,7 +70,9 @@ elif kind == "progress_stop":
     def progress(stats):
         stopped.append(time.perf_counter())
         return False
-    result = mccd.plan(scenario, planner=planner, moves=moves, time_limit=1e6, max_memory_mb=1e6, progress=progress)
+    result = mccd.plan(
+        scenario, planner=planner, moves=moves, time_limit=1e6, max_memory_mb=1e6, progress=progress, **options
+    )
     print(json.dumps(time.perf_counter() - stopped[0]))
 else:  # ctrl_c
     sent = []
@@ -68,10 +81,11 @@ else:  # ctrl_c
         os.kill(os.getpid(), signal.SIGINT)
     threading.Timer(0.5, interrupt).start()
     try:
-        mccd.plan(scenario, planner=planner, moves=moves, time_limit=1e6, max_memory_mb=1e6)
+        mccd.plan(scenario, planner=planner, moves=moves, time_limit=1e6, max_memory_mb=1e6, **options)
     except KeyboardInterrupt:
         print(json.dumps(time.perf_counter() - sent[0]))
 """
+)
 
 
 def probe(
@@ -113,6 +127,7 @@ def cases() -> list[tuple[str, str, str, int | None]]:
     for kind in ("time_limit", "progress_stop", "ctrl_c"):
         for moves in mccd.MOVE_COUNTS:
             out.append((kind, "astar", "four_clusters_square_swap", moves))
+            out.append((kind, OD_OFF, "four_clusters_square_swap", moves))
         out += [(kind, p, "infeasible_walled_goal", None) for p in mccd.available_planners() if p.startswith("ompl-")]
     return out
 
@@ -176,9 +191,9 @@ def main(argv: list[str] | None = None) -> int:
     args = parser.parse_args(argv)
     if args.sweep:
         return sweep(args.runs, args.limit, args.guard)
-    target = 0.1 * args.limit + 0.5
     rows: list[dict[str, Any]] = []
     for kind, planner, scenario, moves in cases():
+        target = 0.1 * args.limit + TIME_LIMIT_SLACK_S if kind == "time_limit" else 0.1 * args.limit + 0.5
         values = [probe(kind, planner, scenario, moves, args.limit) for _ in range(args.runs)]
         row = {
             "measurement": kind,

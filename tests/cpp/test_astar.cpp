@@ -1,5 +1,6 @@
 #include <doctest/doctest.h>
 
+#include <chrono>
 #include <cmath>
 #include <functional>
 #include <map>
@@ -514,4 +515,43 @@ TEST_CASE("ClusterSwap's table-driven child heuristic equals Heuristic on every 
         }
   }
   CHECK(children > 10000);
+}
+
+TEST_CASE("the time limit holds inside one long expansion (operator decomposition off)") {
+  // Without operator decomposition and with every child at once, one expansion of three clusters
+  // enumerates up to 9^9 children (minutes): the limit must still end the search. How closely it
+  // is kept is measured by benchmarks/bench_limits.py; here only that it is, within seconds.
+  // Three loose clusters side by side on a 14 x 14 grid, each to go 8 cells up: every move of
+  // every leader stays on the grid, and no single step reaches the goal.
+  Instance in;
+  in.grid.nx = in.grid.ny = 14;
+  in.problem.airspace = {0, 13, 0, 13};
+  for (int j = 0; j < 3; ++j) {
+    const double x = 1 + 4 * j;
+    const Triangle s{Vec2(x, 1), Vec2(x + 2, 1), Vec2(x, 3)};
+    in.problem.clusters.push_back({s, 0.3, 0.03, 0.05, ""});
+    for (const Vec2& p : s) {
+      in.start.push_back(p);
+      in.goal.push_back(p + Vec2(0, 8));
+    }
+  }
+  const StepChecker checker(in.problem);
+  REQUIRE(checker.is_valid_configuration(in.start.data()));
+  for (const MoveSet set : {MoveSet::Eight, MoveSet::Four}) {
+    PlannerSettings s;
+    s.moves = set;
+    s.operator_decomposition = false;
+    s.partial_expansion_window = 1e9;
+    s.incumbents = false;
+    s.diagnose = false;
+    s.time_limit_s = 0.2;
+    const auto t0 = std::chrono::steady_clock::now();
+    const PlanResult r = plan_astar(checker, in.grid, in.start, in.goal, s);
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    CHECK(elapsed < 2.0);
+    CHECK((r.status == PlanStatus::TimeLimit || r.status == PlanStatus::Solved));
+    CHECK(std::isfinite(r.stats.lower_bound));
+    MESSAGE("moves " << move_count(set) << ": " << to_string(r.status) << " after " << elapsed << " s, "
+                     << r.stats.expanded << " expansions");
+  }
 }

@@ -200,6 +200,10 @@ class JointSearch {
         status = PlanStatus::MemoryLimit;
         break;
       }
+      if (cut_) {
+        status = *cut_;
+        break;
+      }
       const Entry e = pop();
       if (e.f >= upper_) {
         // Every entry's key is at least the incumbent's cost; the entry on an optimal path has a
@@ -233,7 +237,7 @@ class JointSearch {
         }
         std::copy(state(n), state(n) + width_, scratch_.begin());
         next = expand(n, 0, 0.0, g_[n] + heuristic_(state(n)), e.lo, e.f + window_);
-        if (memory_hit_) lost_bound_ = std::min(lost_bound_, e.bound);  // children may be missing
+        if (memory_hit_ || cut_) lost_bound_ = std::min(lost_bound_, e.bound);  // children may be missing
       } else {
         ++stats_.intermediate_expanded;
         const Intermediate in = inters_[static_cast<std::size_t>(e.index)];
@@ -241,7 +245,7 @@ class JointSearch {
         std::copy(inter_state(e.index), inter_state(e.index) + width_,
                   scratch_.begin() + static_cast<std::ptrdiff_t>(e.level) * width_);
         next = expand(in.parent, e.level, in.partial, in.f, e.lo, e.f + window_);
-        if (memory_hit_) lost_bound_ = std::min(lost_bound_, e.bound);
+        if (memory_hit_ || cut_) lost_bound_ = std::min(lost_bound_, e.bound);
       }
       // The next layer reaches a window above the next key: with real-valued costs almost every
       // child has its own f, and one child per re-expansion would repeat the whole enumeration.
@@ -452,6 +456,10 @@ class JointSearch {
     std::copy(mixed, mixed + width_, child);  // the expansion changes only cluster `level`'s cells
     Cell* block = child + 6 * level;
     for (const std::uint16_t mi : candidates) {
+      // Without operator decomposition one expansion can enumerate 9^(3m) children: the limits
+      // (and a progress callback's stop) are checked inside it too.
+      if ((++enumerated_ & 4095) == 0 && !cut_) cut_ = limit_hit();
+      if (cut_) return next;
       const ClusterMove& mv = moves_[mi];
       const int a = mv.leader[0], b = mv.leader[1], c = mv.leader[2];
       for (int l = 0; l < 3; ++l)
@@ -622,6 +630,8 @@ class JointSearch {
   std::vector<Intermediate> inters_;
   std::vector<Cell> inter_pool_;
   bool memory_hit_ = false;                             // a structure would have grown past max_memory_mb
+  std::optional<PlanStatus> cut_;                       // a limit hit inside an expansion
+  long long enumerated_ = 0;                            // children looked at (limits: every 4096)
   double window_ = 0;                                   // partial expansion generates children with f <= F + window_
   bool fast_joint_ = false;                             // joint cost with lattice parts: use ClusterSwap
   bool has_fields_ = false;                             // obstacle-aware leader distances available
