@@ -11,7 +11,8 @@ benchmarks/results/bench_suboptimal.{csv,json}. The A* is deterministic, so one 
     python benchmarks/bench_suboptimal.py [--weights 1 1.05 1.1 1.5] [--budgets 5 60]
                                           [--scenarios four eight_sparse_clusters_uneven diagonal]
 
-Targets (issue 14): eight_sparse_clusters_uneven optimal within 60 s, or at W = 1.05 within 5 s.
+Targets (issue 14): eight_sparse_clusters_uneven optimal within 60 s, or at W = 1.05 within 5 s;
+sixteen_sparse_clusters at W = 1.1 within 60 s.
 """
 
 from __future__ import annotations
@@ -33,7 +34,12 @@ from mccd.bench.runs import RunSpec
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 
-DEFAULT_SCENARIOS = ("four_clusters_square_swap", "eight_sparse_clusters_uneven", "two_clusters_diagonal_box")
+DEFAULT_SCENARIOS = (
+    "four_clusters_square_swap",
+    "eight_sparse_clusters_uneven",
+    "two_clusters_diagonal_box",
+    "sixteen_sparse_clusters",
+)
 FIELDS = ["scenario", "weight", "budget_s", "status", "cost", "lower_bound", "gap_pct", "wall_s", "expanded"]
 FIELDS += ["verified"]
 

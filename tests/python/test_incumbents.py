@@ -122,3 +122,14 @@ def test_cli_writes_the_incumbent_at_a_limit_and_exits_0(capsys, tmp_path):
     capsys.readouterr()
     assert main(["plan", scenario, "--out", str(out), "--suboptimality", "0.5"]) == 2
     assert "--suboptimality" in capsys.readouterr().err
+
+
+def test_sixteen_clusters_are_planned_within_the_scenarios_bound():
+    # Issue 14's scale case: 16 clusters (R^96) at the file's suboptimality 1.1, well inside 60 s
+    # (about a second here: the sum-cost incumbent is within W of the root's bound).
+    scenario = mccd.load_scenario(SCENARIOS / "sixteen_sparse_clusters.toml")
+    assert scenario.spec.planner.suboptimality == 1.1
+    r = mccd.plan(scenario, time_limit=60.0)
+    assert r.status == "solved" and r.has_plan
+    assert 0 < r.stats.lower_bound <= r.objective <= 1.1 * r.stats.lower_bound
+    assert _certified(scenario, r)
