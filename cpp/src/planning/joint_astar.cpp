@@ -146,6 +146,7 @@ class JointSearch {
     candidates_.resize(static_cast<std::size_t>(m_));
     leader_move_count_ = static_cast<int>(leader_moves(settings.moves).size());
     ordered_ = fast_joint_ && has_fields_ && settings.move_cache;
+    picked_.assign(words_, 0);
     for (const ClusterMove& mv : moves_)
       if (std::find(class_squared_.begin(), class_squared_.end(), mv.squared) == class_squared_.end())
         class_squared_.push_back(mv.squared);
@@ -376,6 +377,7 @@ class JointSearch {
     }
     MoveVerdicts& v = verdicts(level, old_k);
     if (v.order.empty() && v.class_end.empty()) build_order(swap, v);
+    std::fill(picked_.begin(), picked_.end(), 0);  // a bit per move: back to move order below
     for (std::size_t c = 0, begin = 0; c < v.class_end.size(); begin = v.class_end[c++]) {
       const double p = partial + class_squared_[c];
       for (std::size_t o = begin; o < v.class_end[c]; ++o) {
@@ -388,10 +390,12 @@ class JointSearch {
           next.add(key, f);
           break;
         }
-        out.push_back(v.order[o]);
+        picked_[v.order[o] >> 6] |= 1ull << (v.order[o] & 63);
       }
     }
-    std::sort(out.begin(), out.end());
+    for (std::size_t w = 0; w < picked_.size(); ++w)
+      for (std::uint64_t bits = picked_[w]; bits != 0; bits &= bits - 1)
+        out.push_back(static_cast<std::uint16_t>(64 * w + static_cast<std::size_t>(__builtin_ctzll(bits))));
   }
 
   void build_order(const ClusterSwap& swap, MoveVerdicts& v) {
@@ -638,6 +642,7 @@ class JointSearch {
   std::vector<ClusterSwap> swap_;                       // per level: the children's heuristic parts and cells
   std::vector<std::vector<std::uint16_t>> candidates_;  // per level: the moves an expansion looks at
   int leader_move_count_ = 0;
+  std::vector<std::uint64_t> picked_;     // candidate_moves(): the moves picked, as bits
   bool ordered_ = false;                  // enumerate moves by obstacle bound (MoveVerdicts::order)
   std::vector<double> class_squared_;     // the distinct squared lengths of cluster moves, increasing
   std::vector<std::uint8_t> move_class_;  // per move: its index in class_squared_
