@@ -7,7 +7,10 @@ location; statuses and kinds are string enums (``result.status == "solved"``).
 """
 
 import enum
+import importlib
 import os
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
 
 from mccd._core import (
     CERTIFIER_MAX_COORDINATE,
@@ -74,42 +77,60 @@ from mccd._core import (
     theorem3,
 )
 from mccd._core import __version__ as __version__
+
+# Eager: the function `audit` has its submodule's name, which a later first import of the
+# submodule would bind over a lazily set attribute.
 from mccd.audit import CHECK_KINDS, AuditCheck, AuditCheckKind, AuditResult, audit, audit_steps
-from mccd.exit_codes import ExitCode
-from mccd.layout import generate_followers, layout_margin
-from mccd.pipeline import RunOutcome, RunStatus, run_pipeline
-from mccd.plan_io import PLAN_FORMAT, Plan, PlanError, plan_cost, plan_from_dict, plan_to_dict, read_plan, write_plan
-from mccd.planning import available_planners, lower_bound, optimality_gap, plan, plan_result_to_plan, planner_grid
-from mccd.refinement import Refinement, RefineSettings, default_seeds, refine, refine_plan
-from mccd.run_dir import Run, load_run
-from mccd.scenario import (
-    MAX_GRID_NODES,
-    PAPER_GAINS,
-    ClusterData,
-    GridInfo,
-    Issue,
-    Scenario,
-    ScenarioError,
-    ScenarioSpec,
-    load_scenario,
-    parse_scenario,
-    scenario_from_dict,
-    validate_spec,
-)
-from mccd.simulation import (
-    SIM_FORMAT,
-    SimFileError,
-    SimOutput,
-    controller_gains,
-    load_npz,
-    plan_hash,
-    save_npz,
-    scenario_hash,
-    sim_setup,
-    simulate,
-)
-from mccd.timing import StepTiming, TimingMode, step_timing
-from mccd.verify import PlanVerification, PlanViolation, verify_plan
+
+if TYPE_CHECKING:
+    # The pure-Python layer, imported on first use (`__getattr__` below): `import mccd` and the
+    # command line's start-up load only what they run. This block is the list's one source: it is
+    # read back at import time, and it gives type checkers the names.
+    from mccd.exit_codes import ExitCode
+    from mccd.layout import generate_followers, layout_margin
+    from mccd.pipeline import RunOutcome, RunStatus, run_pipeline
+    from mccd.plan_io import (
+        PLAN_FORMAT,
+        Plan,
+        PlanError,
+        plan_cost,
+        plan_from_dict,
+        plan_to_dict,
+        read_plan,
+        write_plan,
+    )
+    from mccd.planning import available_planners, lower_bound, optimality_gap, plan, plan_result_to_plan, planner_grid
+    from mccd.refinement import Refinement, RefineSettings, default_seeds, refine, refine_plan
+    from mccd.run_dir import Run, load_run
+    from mccd.scenario import (
+        MAX_GRID_NODES,
+        PAPER_GAINS,
+        ClusterData,
+        GridInfo,
+        Issue,
+        Scenario,
+        ScenarioError,
+        ScenarioSpec,
+        load_scenario,
+        parse_scenario,
+        scenario_from_dict,
+        validate_spec,
+    )
+    from mccd.simulation import (
+        SIM_FORMAT,
+        SimFileError,
+        SimOutput,
+        controller_gains,
+        load_npz,
+        plan_hash,
+        save_npz,
+        scenario_hash,
+        sim_setup,
+        simulate,
+    )
+    from mccd.timing import StepTiming, TimingMode, step_timing
+    from mccd.verify import PlanVerification, PlanViolation, verify_plan
+
 
 __all__ = [
     # compiled core: errors and enums
@@ -273,3 +294,34 @@ def _guard_compiled_functions() -> None:
 from mccd import _core  # noqa: E402
 
 _guard_compiled_functions()
+
+
+def _lazy_exports() -> dict[str, str]:
+    """Each lazily exported name and its submodule, from the `if TYPE_CHECKING:` block above."""
+    import ast
+
+    for node in ast.parse(Path(__file__).read_text(encoding="utf-8")).body:
+        if isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING":
+            return {
+                alias.asname or alias.name: statement.module
+                for statement in node.body
+                if isinstance(statement, ast.ImportFrom) and statement.module is not None
+                for alias in statement.names
+            }
+    return {}
+
+
+_LAZY_EXPORTS = _lazy_exports()
+
+
+def __getattr__(name: str) -> Any:
+    module = _LAZY_EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'mccd' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_LAZY_EXPORTS))

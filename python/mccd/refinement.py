@@ -34,9 +34,7 @@ import math
 import time
 from dataclasses import dataclass, field
 
-import clarabel
 import numpy as np
-import scipy.sparse as sp
 
 from mccd import _core, planning
 from mccd._core import ErrorCode
@@ -351,6 +349,8 @@ class _Program:
     epigraphs and the pairs' offsets; fixed waypoints are constants."""
 
     def __init__(self, x: np.ndarray, free: np.ndarray):
+        import scipy.sparse as sp  # scipy and Clarabel load on first use: start-up time
+
         self.x = x  # (K, n) current waypoints, flat
         self.K, self.n = x.shape
         self.free = free
@@ -383,6 +383,8 @@ class _Program:
         squared step lengths: it makes the optimum unique (spare waypoints spread evenly along
         straight stretches instead of piling up at the cone's apex, where interior-point methods
         slow down); the acceptance of an iterate looks at its true length only."""
+        import scipy.sparse as sp
+
         steps, n = self.K - 1, self.n
         self.q = np.zeros(self.num_vars)
         self.q[self.t0 :] = 1.0
@@ -474,6 +476,9 @@ class _Program:
             self.socs.append((rows, cols, vals, b, 3))
 
     def solve(self) -> np.ndarray | None:
+        import clarabel
+        import scipy.sparse as sp
+
         blocks: list[tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]] = []
         cones: list[object] = []
         nonneg_rows = 0

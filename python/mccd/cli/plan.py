@@ -26,7 +26,6 @@ from mccd.exit_codes import ExitCode, for_plan_status
 from mccd.plan_io import Plan, write_plan
 from mccd.planning import OMPL_PREFIX, plan, plan_result_to_plan
 from mccd.records import plan_file_record, plan_record, scenario_record
-from mccd.refinement import refine_if_joint
 from mccd.scenario import load_scenario
 
 __all__ = ["register"]
@@ -119,6 +118,8 @@ def _plan(args: argparse.Namespace, console: Console) -> int:
             scenario, result, planner=args.planner, moves=moves, cost_kind=args.cost, seed=seed
         )
         if args.refine:
+            from mccd.refinement import refine_if_joint  # scipy and Clarabel: only when refining
+
             plan_file = refine_if_joint(scenario, plan_file, args.cost)
         write_plan(args.out, plan_file)
     if args.json:
