@@ -118,6 +118,7 @@ def run_pipeline(
     cost: str = _core.CostKind.JOINT,
     time_limit: float | None = None,
     suboptimality: float | None = None,
+    incumbents: bool | None = None,
     dt: float | None = None,
     decimation: int = DEFAULT_DECIMATION,
     extra_time: float | None = None,
@@ -139,7 +140,8 @@ def run_pipeline(
     ``scenario`` is a loaded Scenario or a path (``"-"``: standard input). ``progress`` is the
     simulation's (`mccd.simulation.simulate`), ``plan_progress`` the planner's callback
     (`mccd.planning.plan`); ``on_planned`` is called when planning ends (to clear a progress display
-    before the simulation's). ``suboptimality`` is the A*'s W (`mccd.planning.plan`).
+    before the simulation's). ``suboptimality`` is the A*'s W and ``incumbents`` its cheap-plan
+    bounds (`mccd.planning.plan`).
     ``timing_mode``, ``cruise_speed`` and ``safety_factor`` override the
     scenario's ``[timing]`` (`mccd.step_timing`). ``refine`` (joint cost only) shortens the plan
     off the grid, certified, from it and the default seeds (`mccd.refinement.refine_plan`). Raises
@@ -183,6 +185,7 @@ def run_pipeline(
         cost=cost,
         time_limit=time_limit,
         suboptimality=suboptimality,
+        incumbents=incumbents,
         progress=plan_progress,
     )
     if on_planned is not None:

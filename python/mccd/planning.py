@@ -92,6 +92,7 @@ def plan(
     max_memory_mb: float | None = None,
     operator_decomposition: bool | None = None,
     incumbents: bool | None = None,
+    incumbent_probe: int | None = None,
     move_cache: bool | None = None,
     independence_detection: bool = True,
     seed: int | None = None,
@@ -129,6 +130,7 @@ def plan(
     # max_expansions has no sentinel: None is "no limit" (the core's -1 is not an argument).
     moves = None if moves is None else integer(moves, "moves")
     max_expansions = None if max_expansions is None else integer(max_expansions, "max_expansions", 0)
+    incumbent_probe = None if incumbent_probe is None else integer(incumbent_probe, "incumbent_probe", 0)
     seed = None if seed is None else integer(seed, "seed")
     time_limit = None if time_limit is None else real(time_limit, "time_limit")
     suboptimality = None if suboptimality is None else real(suboptimality, "suboptimality")
@@ -203,6 +205,8 @@ def plan(
         settings.move_cache = move_cache
     if incumbents is not None:
         settings.incumbents = incumbents
+    if incumbent_probe is not None:
+        settings.incumbent_probe = incumbent_probe
     settings.suboptimality = spec.suboptimality if suboptimality is None else suboptimality
     sum_cost = settings.cost == _core.CostKind.SUM
     search = _core.plan_independent_groups if sum_cost and independence_detection else _core.plan_astar

@@ -133,3 +133,24 @@ def test_sixteen_clusters_are_planned_within_the_scenarios_bound():
     assert r.status == "solved" and r.has_plan
     assert 0 < r.stats.lower_bound <= r.objective <= 1.1 * r.stats.lower_bound
     assert _certified(scenario, r)
+
+
+def test_the_probe_count_is_an_argument(diagonal):
+    # Probing at once: the incumbents exist before the first expansion, and 50 expansions end with
+    # a plan; at the default probe (200,000 generated nodes) the same 50 expansions end with none.
+    early = mccd.plan(diagonal, max_expansions=50, incumbent_probe=0)
+    assert early.status == "expansion_limit" and early.has_plan and _certified(diagonal, early)
+    assert 0 < early.stats.lower_bound <= early.objective
+    late = mccd.plan(diagonal, max_expansions=50)
+    assert late.status == "expansion_limit" and not late.has_plan
+    for bad in (-1, 1.5, True):
+        with pytest.raises(mccd.InvalidInputError, match="incumbent_probe"):
+            mccd.plan(diagonal, incumbent_probe=bad)
+
+
+def test_run_takes_no_incumbents(tmp_path):
+    # The 8-move search alone finds nothing in 0.3 s: a limit without a plan (exit 4), nothing flown.
+    scenario = str(SCENARIOS / f"{DIAGONAL}.toml")
+    out = tmp_path / "run"
+    assert main(["run", scenario, "--out", str(out), "--time-limit", "0.3", "--no-incumbents", "--no-report"]) == 4
+    assert not (out / "sim.npz").exists()

@@ -100,7 +100,7 @@ def command(sub: Subparsers, name: str, help: str, scenario: str | None = SCENAR
 
 
 def add_planner_options(parser: argparse.ArgumentParser) -> None:
-    """--planner, --moves, --cost, --time-limit, --suboptimality: what plan and run share."""
+    """--planner, --moves, --cost, --time-limit, --suboptimality, --incumbents: what plan and run share."""
     parser.add_argument(
         "--planner",
         default=ASTAR,
@@ -134,6 +134,13 @@ def add_planner_options(parser: argparse.ArgumentParser) -> None:
         metavar="W",
         help="A*: a plan within W times the optimum (weighted A*; default: the scenario's planner.suboptimality, "
         "1 = optimal)",
+    )
+    parser.add_argument(
+        "--incumbents",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="A*, joint cost: plans of cheap searches (sum cost, 4 moves) bound the search and are the answer when "
+        "a limit ends it (default: on)",
     )
 
 

@@ -44,13 +44,6 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
         help="A* node expansions (default: the scenario's planner.max_expansions, unset: no limit)",
     )
     parser.add_argument(
-        "--incumbents",
-        action=argparse.BooleanOptionalAction,
-        default=None,
-        help="A*, joint cost: plans of cheap searches (sum cost, 4 moves) bound the search and are the answer when "
-        "a limit ends it (default: on)",
-    )
-    parser.add_argument(
         "--max-memory-mb",
         type=positive_float,
         default=None,
