@@ -9,6 +9,7 @@
 #include <type_traits>
 
 #include "conversions.hpp"
+#include "mccd/planning/exhaustive_search.hpp"
 #include "mccd/planning/independence_detection.hpp"
 #include "mccd/planning/joint_astar.hpp"
 #include "mccd/planning/lower_bound.hpp"
@@ -57,7 +58,7 @@ void bind_planning(py::module_& m) {
                               "construction; the planners validate them.")
       .def(py::init([](int moves, CostKind cost, HeuristicKind heuristic, double time_limit_s, long long max_expansions,
                        double max_memory_mb, bool operator_decomposition, bool move_cache, bool diagnose,
-                       double partial_expansion_window, double suboptimality, bool incumbents,
+                       double partial_expansion_window, double suboptimality, bool anytime, bool incumbents,
                        long long incumbent_probe) {
              PlannerSettings s;
              s.moves = parse_move_set(moves);
@@ -71,6 +72,7 @@ void bind_planning(py::module_& m) {
              s.diagnose = diagnose;
              s.partial_expansion_window = partial_expansion_window;
              s.suboptimality = suboptimality;
+             s.anytime = anytime;
              s.incumbents = incumbents;
              s.incumbent_probe = incumbent_probe;
              s.validate();
@@ -82,8 +84,8 @@ void bind_planning(py::module_& m) {
            py::arg("operator_decomposition") = defaults.operator_decomposition,
            py::arg("move_cache") = defaults.move_cache, py::arg("diagnose") = defaults.diagnose,
            py::arg("partial_expansion_window") = defaults.partial_expansion_window,
-           py::arg("suboptimality") = defaults.suboptimality, py::arg("incumbents") = defaults.incumbents,
-           py::arg("incumbent_probe") = defaults.incumbent_probe,
+           py::arg("suboptimality") = defaults.suboptimality, py::arg("anytime") = defaults.anytime,
+           py::arg("incumbents") = defaults.incumbents, py::arg("incumbent_probe") = defaults.incumbent_probe,
            "moves: 8 or 4; cost: 'joint' (P44) or 'sum'; heuristic: 'euclidean' (P42), 'lattice' or 'max'; "
            "max_expansions -1: no limit. Raises InvalidInputError naming the field that breaks a rule.")
       .def_property(
@@ -103,6 +105,9 @@ void bind_planning(py::module_& m) {
                      "partial expansion window in units of min(dx, dy)")
       .def_readwrite("suboptimality", &PlannerSettings::suboptimality,
                      "W >= 1: the plan's cost is at most W x the optimum (1: optimal)")
+      .def_readwrite("anytime", &PlannerSettings::anytime,
+                     "W > 1: after the first plan, restart with W halved towards 1, pruned by the best plan, until "
+                     "the optimum is proven or a limit ends the run")
       .def_readwrite("incumbents", &PlannerSettings::incumbents,
                      "joint cost: cheap plans (sum cost, 4 moves) as upper bounds, and the answer when a limit ends "
                      "the search")
@@ -206,6 +211,11 @@ void bind_planning(py::module_& m) {
         py::arg("start"), py::arg("goal"), py::arg("settings"), py::arg("progress") = py::none(),
         "Independence detection between clusters for cost 'sum' (exact for that additive cost): clusters are planned "
         "alone and merged only where their plans conflict. Same arguments and result as plan_astar.");
+  m.def("plan_exhaustive", wrap(&plan_exhaustive), py::arg("checker"), py::arg("grid"), py::arg("start"),
+        py::arg("goal"), py::arg("settings"), py::arg("progress") = py::none(),
+        "Uniform-cost search over every certified joint step (docs/planning.md#reference-search): the reference the "
+        "A* is tested against, exponential in the number of clusters. Uses settings.moves, settings.cost and the "
+        "limits. Same arguments and result as plan_astar.");
   m.def("plan_astar", wrap(&plan_astar), py::arg("checker"), py::arg("grid"), py::arg("start"), py::arg("goal"),
         py::arg("settings"), py::arg("progress") = py::none(),
         "Optimal joint grid A* (docs/planning.md#joint-search). start/goal: (m, 3, 2) on grid nodes. Releases the "

@@ -11,6 +11,7 @@ add_library(mccd_core STATIC
   src/safety/safety_problem.cpp
   src/safety/step_checker.cpp
   src/safety/certified_minimum.cpp
+  src/planning/exhaustive_search.cpp
   src/planning/grid.cpp
   src/planning/heuristics.cpp
   src/planning/independence_detection.cpp
@@ -18,6 +19,12 @@ add_library(mccd_core STATIC
   src/planning/joint_astar.cpp
   src/planning/lower_bound.cpp
   src/planning/plan_result.cpp
+  src/planning/search/cluster_moves.cpp
+  src/planning/search/exhaustive_environment.cpp
+  src/planning/search/joint_environment.cpp
+  src/planning/search/search_core.cpp
+  src/planning/search_budget.cpp
+  src/planning/subproblem.cpp
   src/planning/ompl_settings.cpp
   src/core/build_info.cpp
   src/trajectory/quintic.cpp

@@ -9,7 +9,7 @@ import enum
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Airspace', 'CERTIFIER_MAX_COORDINATE', 'CheckMode', 'ClusterLayout', 'ClusterMargins', 'ClusterSafety', 'CommunicationWeights', 'ConditionKind', 'ConditionResult', 'ControllerGains', 'ConvexPolygon', 'CostKind', 'DEGENERATE_TRIANGLE_TOLERANCE', 'DesiredTrajectory', 'Diagnosis', 'DiagnosisReason', 'ErrorCode', 'GRAVITY', 'Grid', 'HAVE_OMPL', 'HeuristicKind', 'INPUT_NAMES', 'InvalidInputError', 'LAMBDA_RELATIVE_TOLERANCE', 'MOVE_COUNTS', 'MccdError', 'NotAvailableError', 'NumericalError', 'OMPL_VERSION', 'OmplPlanner', 'OmplSampler', 'OmplSettings', 'PlanLowerBounds', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerSettings', 'QUINTIC_COEFFICIENTS', 'STATE_NAMES', 'SafetyProblem', 'SimResult', 'SimSettings', 'SimSetup', 'StepCertificate', 'StepChecker', 'Theorem3Result', 'acceleration', 'affine_map', 'barycentric', 'communication_weights', 'compute_margins', 'control_inputs', 'convex_polygon_distance', 'degenerate_triangles', 'delta_from_lambda_min', 'feedback_inputs', 'feedback_linearisation_MN', 'hover_state', 'is_anytime', 'is_degenerate_triangle', 'jerk', 'lambda_min_from_delta', 'lattice_follower_count', 'lattice_layout', 'min_follower_edge_distance', 'min_pairwise_distance', 'moving_segment_clears_origin', 'path_cost', 'plan_astar', 'plan_independent_groups', 'plan_lower_bounds', 'plan_ompl', 'point_polygon_distance', 'polar_decomposition', 'quadcopter_rhs', 'quintic', 'sample_ompl_states', 'simplify_path_ompl', 'simulate', 'singular_values', 'theorem3', 'theorem3_roots', 'thrust_axis']
+__all__: list[str] = ['Airspace', 'CERTIFIER_MAX_COORDINATE', 'CheckMode', 'ClusterLayout', 'ClusterMargins', 'ClusterSafety', 'CommunicationWeights', 'ConditionKind', 'ConditionResult', 'ControllerGains', 'ConvexPolygon', 'CostKind', 'DEGENERATE_TRIANGLE_TOLERANCE', 'DesiredTrajectory', 'Diagnosis', 'DiagnosisReason', 'ErrorCode', 'GRAVITY', 'Grid', 'HAVE_OMPL', 'HeuristicKind', 'INPUT_NAMES', 'InvalidInputError', 'LAMBDA_RELATIVE_TOLERANCE', 'MOVE_COUNTS', 'MccdError', 'NotAvailableError', 'NumericalError', 'OMPL_VERSION', 'OmplPlanner', 'OmplSampler', 'OmplSettings', 'PlanLowerBounds', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerSettings', 'QUINTIC_COEFFICIENTS', 'STATE_NAMES', 'SafetyProblem', 'SimResult', 'SimSettings', 'SimSetup', 'StepCertificate', 'StepChecker', 'Theorem3Result', 'acceleration', 'affine_map', 'barycentric', 'communication_weights', 'compute_margins', 'control_inputs', 'convex_polygon_distance', 'degenerate_triangles', 'delta_from_lambda_min', 'feedback_inputs', 'feedback_linearisation_MN', 'hover_state', 'is_anytime', 'is_degenerate_triangle', 'jerk', 'lambda_min_from_delta', 'lattice_follower_count', 'lattice_layout', 'min_follower_edge_distance', 'min_pairwise_distance', 'moving_segment_clears_origin', 'path_cost', 'plan_astar', 'plan_exhaustive', 'plan_independent_groups', 'plan_lower_bounds', 'plan_ompl', 'point_polygon_distance', 'polar_decomposition', 'quadcopter_rhs', 'quintic', 'sample_ompl_states', 'simplify_path_ompl', 'simulate', 'singular_values', 'theorem3', 'theorem3_roots', 'thrust_axis']
 class ErrorCode(enum.StrEnum):
     """
     What rule an input broke, or what went wrong: the code of every mccd exception.
@@ -483,7 +483,7 @@ class PlannerSettings:
     """
     Grid A* settings; every acceleration can be switched off. Fields may be set after construction; the planners validate them.
     """
-    def __init__(self, moves: typing.SupportsInt | typing.SupportsIndex = 8, cost: str = ..., heuristic: str = ..., time_limit_s: typing.SupportsFloat | typing.SupportsIndex = ..., max_expansions: typing.SupportsInt | typing.SupportsIndex = -1, max_memory_mb: typing.SupportsFloat | typing.SupportsIndex = ..., operator_decomposition: bool = True, move_cache: bool = True, diagnose: bool = True, partial_expansion_window: typing.SupportsFloat | typing.SupportsIndex = 0.5, suboptimality: typing.SupportsFloat | typing.SupportsIndex = 1.0, incumbents: bool = True, incumbent_probe: typing.SupportsInt | typing.SupportsIndex = 200000) -> None:
+    def __init__(self, moves: typing.SupportsInt | typing.SupportsIndex = 8, cost: str = ..., heuristic: str = ..., time_limit_s: typing.SupportsFloat | typing.SupportsIndex = ..., max_expansions: typing.SupportsInt | typing.SupportsIndex = -1, max_memory_mb: typing.SupportsFloat | typing.SupportsIndex = ..., operator_decomposition: bool = True, move_cache: bool = True, diagnose: bool = True, partial_expansion_window: typing.SupportsFloat | typing.SupportsIndex = 0.5, suboptimality: typing.SupportsFloat | typing.SupportsIndex = 1.0, anytime: bool = False, incumbents: bool = True, incumbent_probe: typing.SupportsInt | typing.SupportsIndex = 200000) -> None:
         """
         moves: 8 or 4; cost: 'joint' (P44) or 'sum'; heuristic: 'euclidean' (P42), 'lattice' or 'max'; max_expansions -1: no limit. Raises InvalidInputError naming the field that breaks a rule.
         """
@@ -491,6 +491,14 @@ class PlannerSettings:
         """
         Raises InvalidInputError naming the field that breaks a rule.
         """
+    @property
+    def anytime(self) -> bool:
+        """
+        W > 1: after the first plan, restart with W halved towards 1, pruned by the best plan, until the optimum is proven or a limit ends the run
+        """
+    @anytime.setter
+    def anytime(self, arg0: bool) -> None:
+        ...
     @property
     def cost(self) -> CostKind:
         ...
@@ -1318,6 +1326,10 @@ def path_cost(waypoints: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]
 def plan_astar(checker: StepChecker, grid: Grid, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], settings: PlannerSettings, progress: collections.abc.Callable[[PlanStats], bool | None] | None = None) -> PlanResult:
     """
     Optimal joint grid A* (docs/planning.md#joint-search). start/goal: (m, 3, 2) on grid nodes. Releases the GIL; `progress(stats)` is called about every 0.25 s and may return False to stop. Limits and infeasibility are statuses, not exceptions.
+    """
+def plan_exhaustive(checker: StepChecker, grid: Grid, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], settings: PlannerSettings, progress: collections.abc.Callable[[PlanStats], bool | None] | None = None) -> PlanResult:
+    """
+    Uniform-cost search over every certified joint step (docs/planning.md#reference-search): the reference the A* is tested against, exponential in the number of clusters. Uses settings.moves, settings.cost and the limits. Same arguments and result as plan_astar.
     """
 def plan_independent_groups(checker: StepChecker, grid: Grid, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], settings: PlannerSettings, progress: collections.abc.Callable[[PlanStats], bool | None] | None = None) -> PlanResult:
     """

@@ -118,6 +118,7 @@ def run_pipeline(
     cost: str = _core.CostKind.JOINT,
     time_limit: float | None = None,
     suboptimality: float | None = None,
+    anytime: bool | None = None,
     incumbents: bool | None = None,
     dt: float | None = None,
     decimation: int = DEFAULT_DECIMATION,
@@ -140,8 +141,8 @@ def run_pipeline(
     ``scenario`` is a loaded Scenario or a path (``"-"``: standard input). ``progress`` is the
     simulation's (`mccd.simulation.simulate`), ``plan_progress`` the planner's callback
     (`mccd.planning.plan`); ``on_planned`` is called when planning ends (to clear a progress display
-    before the simulation's). ``suboptimality`` is the A*'s W and ``incumbents`` its cheap-plan
-    bounds (`mccd.planning.plan`).
+    before the simulation's). ``suboptimality`` is the A*'s W, ``anytime`` its restarts towards
+    the optimum and ``incumbents`` its cheap-plan bounds (`mccd.planning.plan`).
     ``timing_mode``, ``cruise_speed`` and ``safety_factor`` override the
     scenario's ``[timing]`` (`mccd.step_timing`). ``refine`` (joint cost only) shortens the plan
     off the grid, certified, from it and the default seeds (`mccd.refinement.refine_plan`). Raises
@@ -185,6 +186,7 @@ def run_pipeline(
         cost=cost,
         time_limit=time_limit,
         suboptimality=suboptimality,
+        anytime=anytime,
         incumbents=incumbents,
         progress=plan_progress,
     )

@@ -88,6 +88,7 @@ def plan(
     heuristic: str | None = None,
     time_limit: float | None = None,
     suboptimality: float | None = None,
+    anytime: bool | None = None,
     max_expansions: int | None = None,
     max_memory_mb: float | None = None,
     operator_decomposition: bool | None = None,
@@ -116,8 +117,10 @@ def plan(
     ``independence_detection`` is off; the joint cost is always planned jointly.
 
     ``suboptimality`` W >= 1 (default: the scenario's) asks the A* for a plan within W times the
-    optimum; ``incumbents`` (default on, joint cost) lets cheap plans bound the search and be the
-    answer when a limit ends it: then ``status`` is the limit, ``has_plan`` is true and
+    optimum; ``anytime`` (default: the scenario's) then keeps searching with W halved towards 1
+    until the optimum is proven or a limit ends it (docs/planning.md#anytime). ``incumbents``
+    (default on, joint cost) lets cheap plans bound the search and be the answer when a limit ends
+    it: then ``status`` is the limit, ``has_plan`` is true and
     ``stats.lower_bound`` is the proven bound on the optimum (docs/planning.md#incumbents).
     """
     if not isinstance(planner, str):
@@ -140,6 +143,7 @@ def plan(
         ("operator_decomposition", operator_decomposition),
         ("move_cache", move_cache),
         ("incumbents", incumbents),
+        ("anytime", anytime),
         ("independence_detection", independence_detection),
         ("simplify", simplify),
     ):
@@ -208,6 +212,7 @@ def plan(
     if incumbent_probe is not None:
         settings.incumbent_probe = incumbent_probe
     settings.suboptimality = spec.suboptimality if suboptimality is None else suboptimality
+    settings.anytime = spec.anytime if anytime is None else anytime
     sum_cost = settings.cost == _core.CostKind.SUM
     search = _core.plan_independent_groups if sum_cost and independence_detection else _core.plan_astar
     return search(scenario.step_checker(), planner_grid(scenario), scenario.start, scenario.goal, settings, progress)

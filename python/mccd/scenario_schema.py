@@ -363,7 +363,7 @@ class PlannerSpec(_WithAddedKeys):
     without them is bounded (the C++ PlannerSettings have none by default).
     """
 
-    ADDED_KEYS: typing.ClassVar[tuple[str, ...]] = ("suboptimality",)
+    ADDED_KEYS: typing.ClassVar[tuple[str, ...]] = ("suboptimality", "anytime")
 
     moves: int = Field(
         default=_core.PlannerSettings().moves,
@@ -386,6 +386,12 @@ class PlannerSpec(_WithAddedKeys):
         default=_core.PlannerSettings().suboptimality,
         description="The A* returns a plan within this factor of the optimum (1: optimal; weighted A*); "
         "--suboptimality overrides it.",
+    )
+    anytime: bool = Field(
+        default=_core.PlannerSettings().anytime,
+        description="With suboptimality > 1: after the first plan, the A* searches again with the factor halved "
+        "towards 1, each search pruned by the best plan, until the optimum is proven or the time limit ends it; "
+        "--[no-]anytime overrides it.",
     )
 
     @field_validator("moves")

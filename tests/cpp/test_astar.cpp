@@ -7,6 +7,7 @@
 #include <queue>
 
 #include "mccd/core/errors.hpp"
+#include "mccd/planning/exhaustive_search.hpp"
 #include "mccd/planning/heuristics.hpp"
 #include "mccd/planning/independence_detection.hpp"
 #include "mccd/planning/joint_astar.hpp"
@@ -23,16 +24,21 @@ struct Instance {
   std::vector<Vec2> start, goal;
 };
 
-// Oracle: uniform-cost search over the fully expanded joint graph. Successors are every joint
-// move (all leaders independently) that the StepChecker accepts: per-cluster conditions for each
-// cluster's move, pair conditions for every combination. No heuristic, no decomposition, no cache.
+// The oracles' node cap per cluster count: past it an instance is skipped.
+long oracle_cap(int m) { return m == 1 ? 3000 : (m == 2 ? 1500 : 300); }
+
 struct BruteForce {
   double cost = INFINITY;
   bool exhausted = true;  // false when the node cap was hit (instance skipped)
 };
 
-BruteForce brute_force(const StepChecker& checker, const Grid& grid, const std::vector<Vec2>& start,
-                       const std::vector<Vec2>& goal, MoveSet set, long node_cap, CostKind cost = CostKind::Joint) {
+// The independent reference: uniform-cost search over the fully expanded joint graph, written
+// here on std::map without the library's search core. Successors are every joint move (all
+// leaders independently) that the StepChecker accepts: per-cluster conditions for each
+// cluster's move, pair conditions for every combination. No heuristic, no decomposition, no cache.
+BruteForce reference_uniform_cost(const StepChecker& checker, const Grid& grid, const std::vector<Vec2>& start,
+                                  const std::vector<Vec2>& goal, MoveSet set, long node_cap,
+                                  CostKind cost = CostKind::Joint) {
   const auto& lm = leader_moves(set);
   const int m = checker.num_clusters();
   using State = std::vector<int>;
@@ -111,22 +117,21 @@ BruteForce brute_force(const StepChecker& checker, const Grid& grid, const std::
         next.insert(next.end(), per_cluster[j][pick[j]].begin(), per_cluster[j][pick[j]].end());
       if (next != s) {
         for (int l = 0; l < 3 * m; ++l) to[l] = pos(next, l);
-        bool pairs = true;
+        double sq = 0, sum = 0;
+        for (int l = 0; l < 3 * m; ++l) {
+          sq += (to[l] - from[l]).squaredNorm();
+          sum += (to[l] - from[l]).norm();
+        }
+        const double nd = d + (cost == CostKind::Joint ? std::sqrt(sq) : sum);
+        auto it = dist.find(next);
+        // The pair checks only for a step that would improve the distance: they cannot lower it.
+        bool pairs = it == dist.end() || nd < it->second;
         for (int a = 0; a < m && pairs; ++a)
           for (int b = a + 1; b < m && pairs; ++b)
             pairs = checker.pair_ok(a, b, &from[3 * a], &to[3 * a], &from[3 * b], &to[3 * b]);
         if (pairs) {
-          double sq = 0, sum = 0;
-          for (int l = 0; l < 3 * m; ++l) {
-            sq += (to[l] - from[l]).squaredNorm();
-            sum += (to[l] - from[l]).norm();
-          }
-          const double nd = d + (cost == CostKind::Joint ? std::sqrt(sq) : sum);
-          auto it = dist.find(next);
-          if (it == dist.end() || nd < it->second) {
-            dist[next] = nd;
-            open.push({nd, next});
-          }
+          dist[next] = nd;
+          open.push({nd, next});
         }
       }
       int j = 0;
@@ -134,6 +139,21 @@ BruteForce brute_force(const StepChecker& checker, const Grid& grid, const std::
       if (j == m) break;
     }
   }
+  return out;
+}
+
+// Oracle: the library's exhaustive search (the search core over its reference environment),
+// itself checked against reference_uniform_cost below.
+BruteForce brute_force(const StepChecker& checker, const Grid& grid, const std::vector<Vec2>& start,
+                       const std::vector<Vec2>& goal, MoveSet set, long node_cap, CostKind cost = CostKind::Joint) {
+  PlannerSettings s;
+  s.moves = set;
+  s.cost = cost;
+  s.max_expansions = node_cap;
+  const PlanResult r = plan_exhaustive(checker, grid, start, goal, s);
+  BruteForce out;
+  out.exhausted = r.status == PlanStatus::Solved || r.status == PlanStatus::NoSolution;
+  if (r.status == PlanStatus::Solved) out.cost = r.objective;
   return out;
 }
 
@@ -202,6 +222,24 @@ bool random_instance(test::Rng& rng, int m, Instance& out, int wider = 0, bool a
   return true;
 }
 
+// Calls visit(instance, checker, moves, m, attempt) on random tiny instances, cycling 1, 2, 3
+// clusters and both move sets, until it has returned true `wanted` times or `max_attempts`
+// instances were drawn; returns how many times it did.
+template <class Visit>
+int for_each_instance(std::uint64_t seed, int wanted, int max_attempts, Visit&& visit) {
+  test::Rng rng(seed);
+  int counted = 0;
+  for (int attempt = 1; counted < wanted && attempt <= max_attempts; ++attempt) {
+    const int m = 1 + attempt % 3;
+    Instance in;
+    if (!random_instance(rng, m, in)) continue;
+    const StepChecker checker(in.problem);
+    const MoveSet set = attempt % 2 ? MoveSet::Eight : MoveSet::Four;
+    counted += visit(in, checker, set, m, attempt) ? 1 : 0;
+  }
+  return counted;
+}
+
 }  // namespace
 
 TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instances") {
@@ -220,8 +258,7 @@ TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instanc
     if (!random_instance(rng, m, in)) continue;
     const StepChecker checker(in.problem);
     const MoveSet set = attempts % 2 ? MoveSet::Eight : MoveSet::Four;
-    const BruteForce oracle =
-        brute_force(checker, in.grid, in.start, in.goal, set, m == 1 ? 3000 : (m == 2 ? 1500 : 300));
+    const BruteForce oracle = brute_force(checker, in.grid, in.start, in.goal, set, oracle_cap(m));
     if (!oracle.exhausted) continue;
     PlannerSettings s;
     s.moves = set;
@@ -273,26 +310,74 @@ TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instanc
   CHECK(infeasible >= 5 * scale);
 }
 
+TEST_CASE("the exhaustive search equals an independent uniform-cost search") {
+  int solved = 0, infeasible = 0;
+  int per_m[4] = {0, 0, 0, 0};
+  const int compared = for_each_instance(
+      97531, 90, 20000, [&](const Instance& in, const StepChecker& checker, MoveSet set, int m, int attempt) {
+        const CostKind cost = (attempt / 2) % 2 ? CostKind::Sum : CostKind::Joint;
+        PlannerSettings s;
+        s.moves = set;
+        s.cost = cost;
+        s.max_expansions = m == 3 ? 40 : oracle_cap(m) / 3;  // the small ones: the reference is slower
+        const PlanResult r = plan_exhaustive(checker, in.grid, in.start, in.goal, s);
+        if (r.status == PlanStatus::ExpansionLimit) return false;
+        const BruteForce reference =
+            reference_uniform_cost(checker, in.grid, in.start, in.goal, set, 4 * oracle_cap(m), cost);
+        REQUIRE(reference.exhausted);
+        ++per_m[m];
+        if (std::isinf(reference.cost)) {
+          ++infeasible;
+          CHECK(r.status == PlanStatus::NoSolution);
+          CHECK(r.diagnosis.reason == DiagnosisReason::Exhausted);
+          CHECK(std::isinf(r.stats.lower_bound));
+          return true;
+        }
+        ++solved;
+        REQUIRE(r.status == PlanStatus::Solved);
+        CHECK(r.objective == doctest::Approx(reference.cost).epsilon(1e-12));
+        CHECK(r.stats.lower_bound == doctest::Approx(reference.cost).epsilon(1e-12));
+        CHECK(r.waypoints.front() == in.start);
+        CHECK(r.waypoints.back() == in.goal);
+        for (std::size_t k = 1; k < r.waypoints.size(); ++k)
+          CHECK(checker.is_valid_step(r.waypoints[k - 1].data(), r.waypoints[k].data()));
+        return true;
+      });
+  MESSAGE("compared " << compared << " instances (" << per_m[1] << ", " << per_m[2] << ", " << per_m[3]
+                      << " with 1, 2, 3 clusters): " << solved << " solved, " << infeasible << " infeasible");
+  CHECK(compared >= 90);
+  CHECK(per_m[3] >= 5);
+  CHECK(solved >= 40);
+  CHECK(infeasible >= 2);
+}
+
+TEST_CASE("the exhaustive search reports the limit it hits") {
+  test::Rng rng(4242);
+  Instance in;
+  while (!random_instance(rng, 3, in)) {
+  }
+  const StepChecker checker(in.problem);
+  PlannerSettings s;
+  s.max_expansions = 2;
+  CHECK(plan_exhaustive(checker, in.grid, in.start, in.goal, s).status == PlanStatus::ExpansionLimit);
+  s.max_expansions = -1;
+  s.max_memory_mb = 1e-3;
+  CHECK(plan_exhaustive(checker, in.grid, in.start, in.goal, s).status == PlanStatus::MemoryLimit);
+  std::vector<Vec2> short_start(in.start.begin(), in.start.begin() + 3);
+  CHECK_THROWS_AS(plan_exhaustive(checker, in.grid, short_start, in.goal, PlannerSettings{}), InvalidInputError);
+}
+
 // Feasible tiny instances with their brute-force optimum (joint cost), cycling 1, 2, 3 clusters
 // and both move sets.
 template <class Visit>
 int for_each_solved_instance(std::uint64_t seed, int wanted, Visit&& visit) {
-  test::Rng rng(seed);
-  int compared = 0, attempts = 0;
-  while (compared < wanted && attempts < 40000) {
-    ++attempts;
-    const int m = 1 + attempts % 3;
-    Instance in;
-    if (!random_instance(rng, m, in)) continue;
-    const StepChecker checker(in.problem);
-    const MoveSet set = attempts % 2 ? MoveSet::Eight : MoveSet::Four;
-    const BruteForce oracle =
-        brute_force(checker, in.grid, in.start, in.goal, set, m == 1 ? 3000 : (m == 2 ? 1500 : 300));
-    if (!oracle.exhausted || std::isinf(oracle.cost)) continue;
-    ++compared;
-    visit(in, checker, set, oracle.cost, m);
-  }
-  return compared;
+  return for_each_instance(
+      seed, wanted, 40000, [&](const Instance& in, const StepChecker& checker, MoveSet set, int m, int) {
+        const BruteForce oracle = brute_force(checker, in.grid, in.start, in.goal, set, oracle_cap(m));
+        if (!oracle.exhausted || std::isinf(oracle.cost)) return false;
+        visit(in, checker, set, oracle.cost, m);
+        return true;
+      });
 }
 
 void check_plan(const Instance& in, const StepChecker& checker, const PlanResult& r) {
@@ -336,6 +421,40 @@ TEST_CASE("weighted A*: cost at most W x the brute-force optimum, lower bound at
                     << " against " << expanded_optimal << " optimal");
   CHECK(compared >= 200);
   CHECK(expanded_weighted < expanded_optimal);  // the weighting is in effect
+}
+
+TEST_CASE("anytime: the restarts end at the brute-force optimum, proven; cut short, within W") {
+  int improved = 0;
+  const int compared = for_each_solved_instance(
+      2468, 60, [&](const Instance& in, const StepChecker& checker, MoveSet set, double optimum, int) {
+        PlannerSettings s;
+        s.moves = set;
+        s.suboptimality = 3.0;
+        const PlanResult weighted = plan_astar(checker, in.grid, in.start, in.goal, s);
+        s.anytime = true;
+        const PlanResult r = plan_astar(checker, in.grid, in.start, in.goal, s);
+        REQUIRE(r.status == PlanStatus::Solved);
+        check_plan(in, checker, r);
+        CHECK(r.objective == doctest::Approx(optimum).epsilon(1e-12));
+        CHECK(r.stats.lower_bound == doctest::Approx(optimum).epsilon(1e-12));  // proven
+        if (weighted.stats.lower_bound < weighted.objective * (1 - 1e-9))
+          CHECK(r.stats.expanded > weighted.stats.expanded);  // the restarts ran
+        for (std::size_t k = 1; k < r.cost_trace.size(); ++k) {
+          CHECK(r.cost_trace[k].cost < r.cost_trace[k - 1].cost);
+          CHECK(r.cost_trace[k].time_s >= r.cost_trace[k - 1].time_s);
+        }
+        improved += weighted.objective > optimum * (1 + 1e-9);
+        // Cut short after the first plan: still within W, the bound still below the optimum.
+        s.max_expansions = weighted.stats.expanded + 1;
+        const PlanResult cut = plan_astar(checker, in.grid, in.start, in.goal, s);
+        REQUIRE(cut.has_plan());
+        CHECK(cut.status == PlanStatus::Solved);  // the weighted search's W holds
+        CHECK(cut.objective <= 3.0 * optimum * (1 + 1e-12));
+        CHECK(cut.stats.lower_bound <= optimum * (1 + 1e-12));
+      });
+  MESSAGE("anytime: " << improved << " of " << compared << " first plans above the optimum, all improved to it");
+  CHECK(compared >= 60);
+  CHECK(improved >= 5);
 }
 
 TEST_CASE("incumbents: a limit returns the cheap searches' plan with a lower bound below the optimum") {
@@ -398,8 +517,7 @@ TEST_CASE("sum cost: A* and independence detection equal brute-force uniform-cos
     if (!random_instance(rng, m, in)) continue;
     const StepChecker checker(in.problem);
     const MoveSet set = attempts % 2 ? MoveSet::Eight : MoveSet::Four;
-    const BruteForce oracle =
-        brute_force(checker, in.grid, in.start, in.goal, set, m == 1 ? 3000 : (m == 2 ? 1500 : 300), CostKind::Sum);
+    const BruteForce oracle = brute_force(checker, in.grid, in.start, in.goal, set, oracle_cap(m), CostKind::Sum);
     if (!oracle.exhausted) continue;
     ++compared;
     multi += m > 1;

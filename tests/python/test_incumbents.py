@@ -154,3 +154,47 @@ def test_run_takes_no_incumbents(tmp_path):
     out = tmp_path / "run"
     assert main(["run", scenario, "--out", str(out), "--time-limit", "0.3", "--no-incumbents", "--no-report"]) == 4
     assert not (out / "sim.npz").exists()
+
+
+def test_anytime_restarts_reach_the_optimum_and_prove_it(paper1):
+    # W = 2 alone stops at its first plan; --anytime restarts with W halved towards 1 until the
+    # optimum is proven (docs/planning.md#anytime).
+    optimal = mccd.plan(paper1, moves=8, incumbents=False)
+    weighted = mccd.plan(paper1, moves=8, suboptimality=2.0, incumbents=False)
+    r = mccd.plan(paper1, moves=8, suboptimality=2.0, anytime=True, incumbents=False)
+    assert r.status == "solved" and r.has_plan
+    assert r.objective == pytest.approx(optimal.objective, rel=1e-12)
+    assert r.stats.lower_bound == pytest.approx(r.objective, rel=1e-12)
+    assert r.stats.expanded > weighted.stats.expanded
+    costs = [c for _t, c in r.cost_trace]
+    assert costs == sorted(costs, reverse=True) and costs[-1] == pytest.approx(r.cost)
+    assert _certified(paper1, r)
+    # Cut short by the expansion limit: still the weighted plan's bound, a proven lower bound.
+    cut = mccd.plan(
+        paper1, moves=8, suboptimality=2.0, anytime=True, incumbents=False, max_expansions=weighted.stats.expanded + 1
+    )
+    assert cut.status == "solved"
+    assert cut.objective <= 2.0 * optimal.objective * (1 + 1e-12)
+    assert cut.stats.lower_bound <= optimal.objective * (1 + 1e-12)
+    with pytest.raises(mccd.InvalidInputError, match="anytime") as info:
+        mccd.plan(paper1, anytime="yes")
+    assert info.value.field == "anytime"
+
+
+def test_anytime_from_the_scenario_and_the_command_line(capsys, tmp_path):
+    data = mccd.scenario.read_scenario_data(SCENARIOS / "paper_case2.toml")
+    data["planner"]["anytime"] = "sometimes"
+    with pytest.raises(mccd.InvalidInputError, match=r"planner\.anytime"):
+        mccd.scenario_from_dict(data)
+    data["planner"]["anytime"] = True
+    assert mccd.scenario_from_dict(data).spec.planner.anytime is True
+    out = tmp_path / "plan.json"
+    scenario = str(SCENARIOS / "paper_case1.toml")
+    args = ["plan", scenario, "--out", str(out), "--suboptimality", "2", "--no-incumbents", "--json"]
+    assert main([*args, "--anytime"]) == 0
+    document = json.loads(capsys.readouterr().out)
+    assert document["plan"]["cost"] == pytest.approx(PAPER1_OPTIMUM, abs=1e-4)
+    assert document["plan"]["stats"]["lower_bound"] == pytest.approx(document["plan"]["objective"], rel=1e-12)
+    out.unlink()
+    assert main([*args, "--no-anytime"]) == 0
+    assert json.loads(capsys.readouterr().out)["plan"]["stats"]["lower_bound"] < PAPER1_OPTIMUM * (1 - 1e-6)

@@ -92,24 +92,17 @@ void Heuristic::build_fields(const StepChecker& checker) {
 }
 
 double Heuristic::lattice(const Cell* state) const {
-  // h* = s sum_k sqrt(k) (n_(k) - n_(k+1)) with n sorted in decreasing order.
-  // With 8 moves the counts are the 6m coordinates' distances; with 4 moves a leader moves one
-  // cell per step along one axis, so its count is its Manhattan distance (3m counts).
+  // h* = s sum_k sqrt(k) (n_(k) - n_(k+1)) with the counts n sorted in decreasing order.
   int n[96];
-  const bool four = settings_.moves == MoveSet::Four;
-  const int count = four ? leaders_ : 2 * leaders_;
+  const int per_leader = counts_per_leader();
+  const int count = per_leader * leaders_;
   int* buf = n;
   std::vector<int> heap_buf;
   if (count > 96) {
     heap_buf.resize(static_cast<std::size_t>(count));
     buf = heap_buf.data();
   }
-  if (four) {
-    for (int l = 0; l < count; ++l)
-      buf[l] = std::abs(state[2 * l] - goal_[2 * l]) + std::abs(state[2 * l + 1] - goal_[2 * l + 1]);
-  } else {
-    for (int j = 0; j < count; ++j) buf[j] = std::abs(state[j] - goal_[j]);
-  }
+  for (int l = 0; l < leaders_; ++l) leader_counts(l, state[2 * l], state[2 * l + 1], buf + per_leader * l);
   std::sort(buf, buf + count, std::greater<>());
   double h = 0;
   for (int k = 0; k < count; ++k) {
@@ -163,8 +156,7 @@ double Heuristic::operator()(const Cell* state) const {
 }
 
 double Heuristic::lattice_completion_bound(const Cell* state, int first_free, double assigned_sq) const {
-  const bool four = settings_.moves == MoveSet::Four;
-  const int per_leader = four ? 1 : 2;
+  const int per_leader = counts_per_leader();
   const int count = per_leader * leaders_;
   const int first = per_leader * first_free;
   int n[96];
@@ -175,15 +167,7 @@ double Heuristic::lattice_completion_bound(const Cell* state, int first_free, do
     buf = heap_buf.data();
   }
   int top = 0;
-  for (int l = 0; l < leaders_; ++l) {
-    const int nx = std::abs(state[2 * l] - goal_[2 * l]), ny = std::abs(state[2 * l + 1] - goal_[2 * l + 1]);
-    if (four) {
-      buf[l] = nx + ny;
-    } else {
-      buf[2 * l] = nx;
-      buf[2 * l + 1] = ny;
-    }
-  }
+  for (int l = 0; l < leaders_; ++l) leader_counts(l, state[2 * l], state[2 * l + 1], buf + per_leader * l);
   for (int j = 0; j < count; ++j) top = std::max(top, buf[j]);
   // c[t] = #{j : n_j >= t}, a[t] = #{free j : n_j == t} (stack arrays for ordinary grids).
   int c_stack[256], a_stack[256];
@@ -226,21 +210,12 @@ double Heuristic::lattice_completion_bound(const Cell* state, int first_free, do
 ClusterSwap::ClusterSwap(const Heuristic& h)
     : h_(h),
       moves_(static_cast<int>(leader_moves(h.settings_.moves).size())),
-      per_leader_(h.settings_.moves == MoveSet::Four ? 1 : 2),
+      per_leader_(h.counts_per_leader()),
       parts_(static_cast<std::size_t>(3 * moves_)) {}
 
 void ClusterSwap::prepare(const Cell* base, int cluster) {
   cluster_ = cluster;
   const auto& lm = leader_moves(h_.settings_.moves);
-  auto counts = [&](int leader, int i, int k, int* out) {
-    const int nx = std::abs(i - h_.goal_[2 * leader]), ny = std::abs(k - h_.goal_[2 * leader + 1]);
-    if (per_leader_ == 1) {
-      out[0] = nx + ny;
-    } else {
-      out[0] = nx;
-      out[1] = ny;
-    }
-  };
   for (int l = 0; l < 3; ++l) {
     const int leader = 3 * cluster + l;
     const int i0 = base[2 * leader], k0 = base[2 * leader + 1];
@@ -251,7 +226,7 @@ void ClusterSwap::prepare(const Cell* base, int cluster) {
       if (!p.inside) continue;
       p.cells[0] = static_cast<Cell>(i);
       p.cells[1] = static_cast<Cell>(k);
-      counts(leader, i, k, p.counts);
+      h_.leader_counts(leader, i, k, p.counts);
       p.distance_sq = 0;
       if (!h_.fields_.empty()) {
         const double d = h_.leader_distance(leader, i, k);
@@ -263,7 +238,7 @@ void ClusterSwap::prepare(const Cell* base, int cluster) {
   for (int l = 0; l < h_.leaders_; ++l) {
     if (l / 3 == cluster) continue;
     int c[2];
-    counts(l, base[2 * l], base[2 * l + 1], c);
+    h_.leader_counts(l, base[2 * l], base[2 * l + 1], c);
     others_.insert(others_.end(), c, c + per_leader_);
   }
   std::sort(others_.begin(), others_.end(), std::greater<>());

@@ -8,6 +8,7 @@
 #include "mccd/core/errors.hpp"
 #include "mccd/planning/infeasibility.hpp"
 #include "mccd/planning/joint_astar.hpp"
+#include "subproblem.hpp"
 
 namespace mccd {
 
@@ -20,12 +21,6 @@ struct Group {
   std::vector<std::vector<Vec2>> waypoints;  // 3 |clusters| leaders each
   double lower_bound = 0;                    // its search's proven bound on its optimum
 };
-
-std::vector<Vec2> select(const std::vector<Vec2>& all, const std::vector<int>& clusters) {
-  std::vector<Vec2> out;
-  for (int j : clusters) out.insert(out.end(), all.begin() + 3 * j, all.begin() + 3 * j + 3);
-  return out;
-}
 
 // Leader positions of cluster `local` of the group at time k (staying at the goal after the end).
 const Vec2* at(const Group& g, int local, std::size_t k) {
@@ -68,8 +63,8 @@ PlanResult plan_independent_groups(const StepChecker& checker, const Grid& grid,
       r.status = PlanStatus::TimeLimit;
       return r;
     }
-    const StepChecker sub(checker.problem().restricted_to(g.clusters));
-    PlanResult r = plan_astar(sub, grid, select(start, g.clusters), select(goal, g.clusters), s, progress);
+    const Subproblem sub = subproblem(checker, start, goal, g.clusters);
+    PlanResult r = plan_astar(sub.checker, grid, sub.start, sub.goal, s, progress);
     result.stats.merge(r.stats);
     if (r.diagnosis.cluster >= 0) r.diagnosis.cluster = g.clusters[static_cast<std::size_t>(r.diagnosis.cluster)];
     if (r.status == PlanStatus::Solved) g.waypoints = r.waypoints;

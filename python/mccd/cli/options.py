@@ -100,7 +100,7 @@ def command(sub: Subparsers, name: str, help: str, scenario: str | None = SCENAR
 
 
 def add_planner_options(parser: argparse.ArgumentParser) -> None:
-    """--planner, --moves, --cost, --time-limit, --suboptimality, --incumbents: what plan and run share."""
+    """--planner, --moves, --cost, --time-limit, --suboptimality, --anytime, --incumbents: what plan and run share."""
     parser.add_argument(
         "--planner",
         default=ASTAR,
@@ -134,6 +134,13 @@ def add_planner_options(parser: argparse.ArgumentParser) -> None:
         metavar="W",
         help="A*: a plan within W times the optimum (weighted A*; default: the scenario's planner.suboptimality, "
         "1 = optimal)",
+    )
+    parser.add_argument(
+        "--anytime",
+        action=argparse.BooleanOptionalAction,
+        default=None,
+        help="A*, with --suboptimality W > 1: after the first plan, search again with W halved towards 1 until the "
+        "optimum is proven or the time limit ends it (default: the scenario's planner.anytime)",
     )
     parser.add_argument(
         "--incumbents",

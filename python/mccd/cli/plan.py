@@ -94,6 +94,7 @@ def _plan(args: argparse.Namespace, console: Console) -> int:
             time_limit=args.time_limit,
             suboptimality=args.suboptimality,
             max_expansions=args.max_expansions,
+            anytime=args.anytime,
             incumbents=args.incumbents,
             max_memory_mb=args.max_memory_mb,
             seed=args.seed,

@@ -69,6 +69,7 @@ def _run(args: argparse.Namespace, console: Console) -> int:
             cost=args.cost,
             time_limit=args.time_limit,
             suboptimality=args.suboptimality,
+            anytime=args.anytime,
             incumbents=args.incumbents,
             dt=args.dt,
             decimation=args.decimation,

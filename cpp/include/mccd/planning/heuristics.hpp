@@ -24,6 +24,7 @@
 ///   Euclidean distances: each is a sum of per-leader consistent bounds.
 /// A leader whose goal cannot be reached in its own graph gives h = +inf: the state is dead.
 #include <cstdint>
+#include <cstdlib>
 #include <vector>
 
 #include "mccd/planning/grid.hpp"
@@ -61,6 +62,19 @@ class Heuristic {
  private:
   friend class ClusterSwap;
   double lattice(const Cell* state) const;
+  /// Lattice counts per leader: 2 with 8 moves (its axis distances to its goal), 1 with 4 moves
+  /// (a leader moves one cell per step along one axis: their sum, its Manhattan distance).
+  int counts_per_leader() const { return settings_.moves == MoveSet::Four ? 1 : 2; }
+  /// Leader `leader`'s counts_per_leader() lattice counts at node (i, k), written to out.
+  void leader_counts(int leader, int i, int k, int* out) const {
+    const int nx = std::abs(i - goal_[2 * leader]), ny = std::abs(k - goal_[2 * leader + 1]);
+    if (counts_per_leader() == 1) {
+      out[0] = nx + ny;
+    } else {
+      out[0] = nx;
+      out[1] = ny;
+    }
+  }
   void build_fields(const StepChecker& checker);
 
   const Grid& grid_;

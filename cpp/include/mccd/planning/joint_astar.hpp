@@ -5,6 +5,10 @@
 /// leader_moves(settings.moves) (not all staying); it is accepted only when the StepChecker
 /// certifies it for every beta (docs/safety.md). The result is optimal for settings.cost.
 ///
+/// Structure (docs/planning.md#code-structure): a search core (cpp/src/planning/search/search_core)
+/// over the joint environment (joint_environment: the accelerations below), with the diagnosis,
+/// incumbent and anytime searches around it here.
+///
 /// Accelerations, each optional and each keeping the optimum (tests compare the costs):
 /// * operator decomposition (OD) at cluster level: a full node's expansion assigns cluster 0's
 ///   move, then cluster 1's, ... through intermediate nodes, so only 9^3 (or 5^3) children are

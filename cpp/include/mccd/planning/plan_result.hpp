@@ -56,6 +56,11 @@ struct PlannerSettings {
   /// W >= 1: the returned plan's cost is at most W times the optimum (weighted A*: a child of a
   /// node with cost g is ordered by g + W (f - g); docs/planning.md#bounded-suboptimality). 1: optimal.
   double suboptimality = 1;
+  /// With suboptimality W > 1: once the weighted search has its plan, search again with W halved
+  /// towards 1 (1 + (W - 1) / 2, ..., then 1), each search pruned by the best plan so far, until one
+  /// proves the optimum or a limit ends the run (restarting weighted A*; docs/planning.md#anytime).
+  /// The result is the best plan, still within W of the optimum, with the best proven lower bound.
+  bool anytime = false;
   /// Joint cost only: when the search runs long, plans from cheap searches (the sum-cost plan by
   /// independence detection; with 8 moves, the 4-move plan) become upper bounds that prune the
   /// search, and the answer when a limit ends it (status = the limit, with the plan and its proven

@@ -11,7 +11,6 @@ namespace mccd::ompl_detail {
 namespace {
 constexpr double kProbePeriodS = 0.005;        // anytime curve resolution for probed planners
 constexpr double kHousekeepingPeriodS = 0.02;  // memory reads
-constexpr double kProgressPeriodS = 0.25;      // as the A*'s progress callback
 constexpr double kSameCost = 1e-9;             // relative: improvements below it are rounding
 }  // namespace
 
@@ -27,10 +26,7 @@ double resident_memory_mb() {
 
 RunMonitor::RunMonitor(Clock::time_point start, double time_limit_s, double max_memory_mb, ProgressCallback progress,
                        const CheckCounters& counters)
-    : start_(start),
-      time_limit_s_(time_limit_s),
-      max_memory_mb_(max_memory_mb),
-      progress_(std::move(progress)),
+    : budget_(start, time_limit_s, max_memory_mb, std::move(progress)),
       counters_(counters),
       baseline_mb_(resident_memory_mb()) {}
 
@@ -53,7 +49,7 @@ bool RunMonitor::should_stop() {
     next_probe_helper_s_ = now + kProbePeriodS;
     probe_cost(now);
   }
-  if (now >= time_limit_s_) stop_.store(true);
+  if (budget_.time_up(now)) stop_.store(true);
   return stop_.load(std::memory_order_relaxed);
 }
 
@@ -61,18 +57,15 @@ void RunMonitor::housekeeping(double now_s) {
   next_housekeeping_s_ = now_s + kHousekeepingPeriodS;
   const double growth = std::max(0.0, resident_memory_mb() - baseline_mb_);
   if (growth > peak_growth_mb_.load()) peak_growth_mb_.store(growth);
-  if (growth > max_memory_mb_) {
+  if (budget_.over_memory(growth)) {
     memory_exceeded_.store(true);
     stop_.store(true);
   }
-  if (progress_ && now_s >= next_progress_s_) {
-    next_progress_s_ = now_s + kProgressPeriodS;
-    try {
-      if (!progress_(stats())) stop_.store(true);
-    } catch (...) {
-      callback_error_ = std::current_exception();
-      stop_.store(true);
-    }
+  try {
+    if (!budget_.report(stats(), now_s)) stop_.store(true);
+  } catch (...) {
+    callback_error_ = std::current_exception();
+    stop_.store(true);
   }
 }
 

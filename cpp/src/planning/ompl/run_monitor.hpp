@@ -1,6 +1,6 @@
 #pragma once
-// Watches one OMPL run: ends it at the time budget, the memory limit or the caller's request,
-// and records the anytime curve (best cost against time).
+// Watches one OMPL run: ends it at the time budget, the memory limit or the caller's request
+// (one SearchBudget, as the grid searches'), and records the anytime curve (best cost against time).
 #include <atomic>
 #include <chrono>
 #include <exception>
@@ -11,13 +11,14 @@
 
 #include "certified_validity.hpp"
 #include "mccd/planning/plan_result.hpp"
+#include "mccd/planning/search_budget.hpp"
 #include "planner_factory.hpp"
 
 namespace mccd::ompl_detail {
 
 class RunMonitor {
  public:
-  using Clock = std::chrono::steady_clock;
+  using Clock = SearchBudget::Clock;
   RunMonitor(Clock::time_point start, double time_limit_s, double max_memory_mb, ProgressCallback progress,
              const CheckCounters& counters);
 
@@ -29,7 +30,7 @@ class RunMonitor {
   /// A plan of this cost is known now (kept when it improves the best so far).
   void record(double cost);
 
-  double elapsed_s() const { return std::chrono::duration<double>(Clock::now() - start_).count(); }
+  double elapsed_s() const { return budget_.elapsed_s(); }
   bool memory_exceeded() const { return memory_exceeded_.load(); }
   std::vector<CostSample> trace() const;
   double first_solution_s() const;
@@ -47,10 +48,7 @@ class RunMonitor {
   void probe_cost(double now_s);
   void add_sample(double now_s, double cost);
 
-  Clock::time_point start_;
-  double time_limit_s_;
-  double max_memory_mb_;
-  ProgressCallback progress_;
+  SearchBudget budget_;
   const CheckCounters& counters_;
   std::thread::id solver_thread_ = std::this_thread::get_id();
   std::atomic<bool> stop_{false};
@@ -60,7 +58,7 @@ class RunMonitor {
   std::function<double()> probe_;
   CostProbeThread probe_thread_ = CostProbeThread::None;
   double next_probe_solver_s_ = 0, next_probe_helper_s_ = 0;  // each touched by its own thread only
-  double next_housekeeping_s_ = 0, next_progress_s_ = 0.25;
+  double next_housekeeping_s_ = 0;
 
   double baseline_mb_;
   std::atomic<double> peak_growth_mb_{0};
