@@ -7,8 +7,10 @@ with `mccd.verify_plan` outside the timed part). Prints status, P44 cost, the pr
 on the 8-move optimum (`stats.lower_bound`), the gap cost / bound - 1 (the returned plan is within
 that of the grid optimum), the wall time and the expansions; writes
 benchmarks/results/bench_suboptimal.{csv,json}. The A* is deterministic, so one run per cell.
+With W > 1 each cell runs twice: stopping at the first plan, and --anytime (restarts with W
+halved towards 1 until the optimum is proven or the budget ends).
 
-    python benchmarks/bench_suboptimal.py [--weights 1 1.05 1.1 1.5] [--budgets 5 60]
+    python benchmarks/bench_suboptimal.py [--weights 1 1.05 1.1 1.5] [--budgets 5 60] [--no-anytime]
                                           [--scenarios four eight_sparse_clusters_uneven diagonal]
 
 Targets (issue 14): eight_sparse_clusters_uneven optimal within 60 s, or at W = 1.05 within 5 s;
@@ -40,12 +42,14 @@ DEFAULT_SCENARIOS = (
     "two_clusters_diagonal_box",
     "sixteen_sparse_clusters",
 )
-FIELDS = ["scenario", "weight", "budget_s", "status", "cost", "lower_bound", "gap_pct", "wall_s", "expanded"]
+FIELDS = ["scenario", "weight", "anytime", "budget_s", "status", "cost", "lower_bound", "gap_pct", "wall_s", "expanded"]
 FIELDS += ["verified"]
 
 
-def run_cell(path: Path, weight: float, budget: float, run_id: int) -> dict[str, Any]:
-    spec = RunSpec(run_id, path.stem, str(path), "astar-8", budget, None, (budget,), suboptimality=weight)
+def run_cell(path: Path, weight: float, anytime: bool, budget: float, run_id: int) -> dict[str, Any]:
+    spec = RunSpec(
+        run_id, path.stem, str(path), "astar-8", budget, None, (budget,), suboptimality=weight, anytime=anytime
+    )
     record = execute_runs([spec], jobs=1, progress=False)[0]
     bound = record.stats.get("lower_bound")
     has_plan = record.solved
@@ -53,6 +57,7 @@ def run_cell(path: Path, weight: float, budget: float, run_id: int) -> dict[str,
     return {
         "scenario": path.stem,
         "weight": weight,
+        "anytime": anytime,
         "budget_s": budget,
         "status": record.status if not record.error else f"error: {record.error}",
         "cost": round(record.cost, 4) if has_plan else None,
@@ -69,13 +74,17 @@ def main(argv: list[str]) -> int:
     parser.add_argument("--weights", type=float, nargs="+", default=[1.0, 1.05, 1.1, 1.5])
     parser.add_argument("--budgets", type=float, nargs="+", default=[5.0, 60.0])
     parser.add_argument("--scenarios", nargs="+", default=list(DEFAULT_SCENARIOS))
+    parser.add_argument(
+        "--anytime", action=argparse.BooleanOptionalAction, default=True, help="also the anytime runs (W > 1)"
+    )
     args = parser.parse_args(argv)
     rows = []
     for name in args.scenarios:
         path = Path(name) if Path(name).exists() else ROOT / "scenarios" / f"{name}.toml"
         for weight in args.weights:
-            for budget in args.budgets:
-                rows.append(run_cell(path, weight, budget, len(rows)))
+            for anytime in (False, True) if args.anytime and weight > 1 else (False,):
+                for budget in args.budgets:
+                    rows.append(run_cell(path, weight, anytime, budget, len(rows)))
     table = Table(title="8-move joint A*: W x budget, one fresh pinned worker per cell")
     for key in FIELDS:
         table.add_column(key, justify="left" if key in ("scenario", "status") else "right")

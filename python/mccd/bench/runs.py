@@ -34,6 +34,8 @@ class RunSpec:
     read_budgets: tuple[float, ...]  # the budgets this run answers (all up to budget_s for anytime planners)
     cost: str = _core.CostKind.JOINT.value
     suboptimality: float = 1.0  # the A*'s W (1: optimal)
+    max_memory_mb: float | None = None  # the A*'s memory limit (None: the benchmarks' default)
+    anytime: bool = False  # the A*'s restarts towards the optimum after its first plan (W > 1)
 
     @staticmethod
     def from_dict(data: dict[str, Any]) -> RunSpec:

@@ -97,8 +97,9 @@ def _call_planner(scenario: mccd.Scenario, spec: RunSpec) -> mccd.PlanResult:
             moves=moves,
             cost=spec.cost,
             time_limit=spec.budget_s,
-            max_memory_mb=ASTAR_MAX_MEMORY_MB,
+            max_memory_mb=ASTAR_MAX_MEMORY_MB if spec.max_memory_mb is None else spec.max_memory_mb,
             suboptimality=spec.suboptimality,
+            anytime=spec.anytime,
         )
     sampler = mccd.OmplSampler.UNIFORM if variant(spec.planner) == UNIFORM else None
     return mccd.plan(
