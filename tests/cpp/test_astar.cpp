@@ -310,7 +310,7 @@ TEST_CASE("A* cost equals brute-force uniform-cost search on random tiny instanc
   CHECK(infeasible >= 5 * scale);
 }
 
-TEST_CASE("the exhaustive search equals an independent uniform-cost search") {
+TEST_CASE("the exhaustive search equals an independent brute-force uniform-cost search") {
   int solved = 0, infeasible = 0;
   int per_m[4] = {0, 0, 0, 0};
   const int compared = for_each_instance(

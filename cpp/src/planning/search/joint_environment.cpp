@@ -6,6 +6,10 @@
 
 namespace mccd::search {
 
+namespace {
+constexpr std::size_t kMallocHeader = 16;  // bytes glibc's malloc adds to a small block
+}  // namespace
+
 std::size_t JointEnvironment::ClusterKeyHash::operator()(const ClusterKey& k) const {
   std::uint64_t h = static_cast<std::uint64_t>(k.cluster) * 0x9E3779B97F4A7C15ull;
   for (Cell c : k.cells) h = (h ^ static_cast<std::uint16_t>(c)) * 0x100000001B3ull;
@@ -154,7 +158,8 @@ void JointEnvironment::build_order(const ClusterSwap& swap, MoveVerdicts& v) {
     for (const auto& item : items) v.order.push_back(item.second);
     v.class_end[c] = static_cast<std::uint16_t>(v.order.size());
   }
-  order_bytes_ += v.order.capacity() * sizeof(std::uint16_t) + v.class_end.capacity() * sizeof(std::uint16_t);
+  order_bytes_ +=
+      v.order.capacity() * sizeof(std::uint16_t) + v.class_end.capacity() * sizeof(std::uint16_t) + 2 * kMallocHeader;
 }
 
 bool JointEnvironment::cluster_ok(PlanStats& stats, int j, const Cell* old_cells, std::size_t mi, const Triangle& from3,
@@ -284,9 +289,14 @@ void JointEnvironment::clear_intermediates() {
 }
 
 double JointEnvironment::memory_bytes() const {
+  // A cache entry: its hash node (the pair, a next pointer and the cached hash), one bucket slot
+  // and the two verdict bit vectors, each heap block with malloc's 16-byte header (bench_memory:
+  // the process's peak RSS stays within the limit).
+  const std::size_t entry = sizeof(std::pair<const ClusterKey, MoveVerdicts>) + 2 * sizeof(void*) + kMallocHeader +
+                            sizeof(void*) + 2 * (words_ * sizeof(std::uint64_t) + kMallocHeader);
   return static_cast<double>(inter_pool_.capacity() * sizeof(Cell) + inters_.capacity() * sizeof(Intermediate) +
                              heuristic_.memory_bytes() + order_bytes_) +
-         static_cast<double>(cache_.size()) * static_cast<double>(sizeof(ClusterKey) + 2 * words_ * 8 + 64);
+         static_cast<double>(cache_.size()) * static_cast<double>(entry);
 }
 
 }  // namespace mccd::search
