@@ -42,12 +42,14 @@ install: venv
 test-cpp: venv
 	$(VENV)/bin/cmake -S . -B build/cpp -G Ninja -DMCCD_BUILD_TESTS=ON -DCMAKE_BUILD_TYPE=Release
 	$(VENV)/bin/cmake --build build/cpp -j $(JOBS)
-	cd build/cpp && ../../$(VENV)/bin/ctest --output-on-failure
+	cd build/cpp && ../../$(VENV)/bin/ctest --output-on-failure -j $(JOBS)
 
+# The build without OMPL and its OMPL-unavailable paths; the brute-force differential A* tests (the
+# same code with or without OMPL, most of the suite's time) run in test-cpp only.
 test-no-ompl: venv
 	$(VENV)/bin/cmake -S . -B build/cpp-no-ompl -G Ninja -DMCCD_WITH_OMPL=OFF -DMCCD_BUILD_TESTS=ON -DCMAKE_BUILD_TYPE=Release
 	$(VENV)/bin/cmake --build build/cpp-no-ompl -j $(JOBS)
-	cd build/cpp-no-ompl && ../../$(VENV)/bin/ctest --output-on-failure
+	cd build/cpp-no-ompl && ../../$(VENV)/bin/ctest --output-on-failure -j $(JOBS) -E brute-force
 
 test-python: install
 	$(PY) -m pytest -q

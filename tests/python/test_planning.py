@@ -266,6 +266,10 @@ def test_memory_limit_is_not_overshot_on_a_hard_scenario(scenarios):
 # every acceleration can be switched off without changing the optimum
 
 
+#: The time limit of the equal-cost runs below: a guard against a hang, not what they test. Under
+#: ASan (several times slower) the P42 runs on the interacting pair need more than 30 s.
+GUARD_S = 300.0 if SANITIZED else 30.0
+
 ACCELERATIONS_OFF = [
     {"operator_decomposition": False},
     {"move_cache": False},
@@ -279,8 +283,8 @@ ACCELERATIONS_OFF = [
 def test_switching_an_acceleration_off_keeps_the_cost_on_an_interacting_pair(off, moves):
     # Two clusters of the square swap that really interact: the joint optimum is above the free lattice cost.
     scenario = _load("four_clusters_square_swap", [0, 3])
-    base = mccd.plan(scenario, moves=moves, time_limit=30.0)
-    other = mccd.plan(scenario, moves=moves, time_limit=30.0, **off)
+    base = mccd.plan(scenario, moves=moves, time_limit=GUARD_S)
+    other = mccd.plan(scenario, moves=moves, time_limit=GUARD_S, **off)
     assert base.solved and other.solved
     assert other.cost == pytest.approx(base.cost, rel=1e-12, abs=1e-9)
     assert mccd.verify_plan(scenario, mccd.plan_result_to_plan(scenario, other, moves=moves)).valid
@@ -297,8 +301,8 @@ def test_switching_an_acceleration_off_keeps_the_cost_on_an_interacting_pair(off
 def test_switching_an_acceleration_off_keeps_the_cost_on_paper_case2(scenarios, off, moves):
     # (The P42 heuristic alone does not finish paper_case2 within a minute: it is covered on the pair above.)
     scenario = _scenario(scenarios, "paper_case2")
-    base = mccd.plan(scenario, moves=moves, time_limit=30.0)
-    other = mccd.plan(scenario, moves=moves, time_limit=30.0, **off)
+    base = mccd.plan(scenario, moves=moves, time_limit=GUARD_S)
+    other = mccd.plan(scenario, moves=moves, time_limit=GUARD_S, **off)
     assert base.solved and other.solved
     assert other.cost == pytest.approx(base.cost, rel=1e-12, abs=1e-9)
 
@@ -309,11 +313,11 @@ def test_plain_astar_without_partial_expansion_or_diagnosis_keeps_the_cost(scena
     scenario = (
         _scenario(scenarios, "paper_case2") if name == "paper_case2" else _load("four_clusters_square_swap", [0, 3])
     )
-    base = mccd.plan(scenario, moves=moves, time_limit=30.0)
+    base = mccd.plan(scenario, moves=moves, time_limit=GUARD_S)
     checker, grid = scenario.step_checker(), mccd.planner_grid(scenario)
     for settings in (
-        mccd.PlannerSettings(moves=moves, partial_expansion_window=1e9, time_limit_s=30.0),
-        mccd.PlannerSettings(moves=moves, diagnose=False, time_limit_s=30.0),
+        mccd.PlannerSettings(moves=moves, partial_expansion_window=1e9, time_limit_s=GUARD_S),
+        mccd.PlannerSettings(moves=moves, diagnose=False, time_limit_s=GUARD_S),
     ):
         r = mccd.plan_astar(checker, grid, scenario.start, scenario.goal, settings)
         assert r.solved and r.cost == pytest.approx(base.cost, rel=1e-12, abs=1e-9)
@@ -321,14 +325,14 @@ def test_plain_astar_without_partial_expansion_or_diagnosis_keeps_the_cost(scena
 
 def test_everything_off_at_once_keeps_the_cost_on_the_pair():
     scenario = _load("four_clusters_square_swap", [0, 3])
-    base = mccd.plan(scenario, moves=4, time_limit=30.0)
+    base = mccd.plan(scenario, moves=4, time_limit=GUARD_S)
     settings = mccd.PlannerSettings(
         moves=4,
         heuristic="euclidean",
         operator_decomposition=False,
         move_cache=False,
         diagnose=False,
-        time_limit_s=30.0,
+        time_limit_s=GUARD_S,
     )
     r = mccd.plan_astar(scenario.step_checker(), mccd.planner_grid(scenario), scenario.start, scenario.goal, settings)
     assert r.solved and r.cost == pytest.approx(base.cost, rel=1e-12, abs=1e-9)
