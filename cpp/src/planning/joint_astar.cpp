@@ -2,13 +2,10 @@
 
 #include <algorithm>
 #include <array>
-#include <chrono>
 #include <cmath>
 #include <functional>
 #include <limits>
 #include <memory>
-#include <optional>
-#include <unordered_map>
 
 #include "mccd/core/errors.hpp"
 #include "mccd/planning/heuristics.hpp"

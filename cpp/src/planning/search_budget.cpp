@@ -9,7 +9,7 @@ SearchBudget::SearchBudget(Clock::time_point start, double time_limit_s, double 
     : start_(start), time_limit_s_(time_limit_s), max_memory_mb_(max_memory_mb), progress_(std::move(progress)) {}
 
 bool SearchBudget::report(const PlanStats& stats, double now_s) {
-  if (!progress_ || now_s < next_report_s_) return true;
+  if (!report_due(now_s)) return true;
   next_report_s_ = now_s + kProgressPeriodS;
   PlanStats now = stats;
   now.time_s = now_s;

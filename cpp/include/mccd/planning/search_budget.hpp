@@ -24,6 +24,8 @@ class SearchBudget {
   bool time_up(double now_s) const { return now_s >= time_limit_s_; }
   bool over_memory(double memory_mb) const { return memory_mb > max_memory_mb_; }
 
+  /// True when a progress callback exists and its next report is due at now_s.
+  bool report_due(double now_s) const { return progress_ && now_s >= next_report_s_; }
   /// Hands `stats` (time_s set to now_s) to the progress callback when a report is due; false
   /// when the callback asks the run to stop. Exceptions from the callback propagate.
   bool report(const PlanStats& stats, double now_s);

@@ -61,6 +61,7 @@ void RunMonitor::housekeeping(double now_s) {
     memory_exceeded_.store(true);
     stop_.store(true);
   }
+  if (!budget_.report_due(now_s)) return;  // stats() only for a report
   try {
     if (!budget_.report(stats(), now_s)) stop_.store(true);
   } catch (...) {
