@@ -21,6 +21,14 @@ endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
 
+# ccache, where installed, serves the objects that compile the same in several builds: make test builds the
+# library for the wheel, for the C++ tests and without OMPL (cpp/CMakeLists.txt keeps OMPL to its own sources).
+option(MCCD_USE_CCACHE "Compile through ccache when it is installed" ON)
+find_program(MCCD_CCACHE_PROGRAM ccache)
+if(MCCD_USE_CCACHE AND MCCD_CCACHE_PROGRAM AND NOT CMAKE_CXX_COMPILER_LAUNCHER)
+  set(CMAKE_CXX_COMPILER_LAUNCHER ${MCCD_CCACHE_PROGRAM})
+endif()
+
 # Warnings live on a private interface target so they never leak to users.
 add_library(mccd_warnings INTERFACE)
 target_compile_options(mccd_warnings INTERFACE -Wall -Wextra -Wpedantic -Wshadow -Wconversion -Wno-sign-conversion)

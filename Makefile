@@ -2,10 +2,13 @@
 SHELL := /bin/bash
 VENV ?= .venv
 PY := $(VENV)/bin/python
-APT_PACKAGES := libeigen3-dev libompl-dev doctest-dev \
+APT_PACKAGES := libeigen3-dev libompl-dev doctest-dev ccache \
                 libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
 SCENARIO ?= scenarios/paper_case2.toml
 JOBS ?= 2
+# One compiler for every build (make's CXX: g++ unless set): CMake alone would pick c++ and pip's
+# scikit-build-core build g++, and ccache shares objects only between builds that name the same one.
+export CXX
 
 READMEGIF := docs/images/paper_case2_flight.gif
 
@@ -51,8 +54,9 @@ test-no-ompl: venv
 	$(VENV)/bin/cmake --build build/cpp-no-ompl -j $(JOBS)
 	cd build/cpp-no-ompl && ../../$(VENV)/bin/ctest --output-on-failure -j $(JOBS) -E brute-force
 
+# pytest-xdist: JOBS worker processes (the suite is single-threaded, one test at a time per worker).
 test-python: install
-	$(PY) -m pytest -q
+	$(PY) -m pytest -q -n $(JOBS)
 
 # The long suite (docs/testing.md#long-suite), on demand: MCCD_LONG=1 makes the randomised suites
 # bigger: 10^6 adversarial certifier steps against the exact oracle, and the A* differential test
@@ -105,7 +109,7 @@ test-sanitize: venv
 	rm -rf $(SAN_SITE) && mkdir -p $(SAN_SITE) && cp -r python/mccd $(SAN_SITE)/ && cp $(SAN_DIR)/bindings/_core*.so $(SAN_SITE)/mccd/
 	$(SAN_PYENV) $(PY) -c "import mccd, sys; sys.exit(0 if mccd.__file__.startswith('$(abspath $(SAN_SITE))') else 'not the sanitized module: ' + mccd.__file__)"
 	rm -rf $(SAN_REPORTS) && mkdir -p $(SAN_REPORTS)
-	$(SAN_PYENV) $(PY) -m pytest -q -p no:cacheprovider $(SAN_PYTESTS) || { cat $(SAN_REPORTS)/* 2>/dev/null; exit 1; }
+	$(SAN_PYENV) $(PY) -m pytest -q -n $(JOBS) -p no:cacheprovider $(SAN_PYTESTS) || { cat $(SAN_REPORTS)/* 2>/dev/null; exit 1; }
 	@if ls $(SAN_REPORTS)/* >/dev/null 2>&1; then cat $(SAN_REPORTS)/*; exit 1; fi
 
 # atheris fuzz targets (tests/fuzz/, docs/testing.md#fuzzing), FUZZ_SECONDS each, against the .venv install;

@@ -44,10 +44,13 @@ add_library(mccd_core STATIC
 add_library(mccd::core ALIAS mccd_core)
 target_include_directories(mccd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mccd_core PUBLIC Eigen3::Eigen PRIVATE mccd_warnings)
-target_compile_definitions(mccd_core PRIVATE MCCD_VERSION="${PROJECT_VERSION}")
+# The build report is the one source that sees the version and whether OMPL is in.
+set_property(SOURCE src/core/build_info.cpp APPEND PROPERTY COMPILE_DEFINITIONS MCCD_VERSION="${PROJECT_VERSION}")
 if(MCCD_HAVE_OMPL)
-  # OMPL stays private: no OMPL type appears in a public header.
-  target_sources(mccd_core PRIVATE
+  # OMPL stays private: no OMPL type appears in a public header, and only these sources (and the build
+  # report) see OMPL's headers or MCCD_HAVE_OMPL. The rest of the library compiles the same with or without
+  # OMPL, so a compiler cache shares those objects between the builds of make test.
+  add_library(mccd_ompl OBJECT
     src/planning/ompl/bounded_informed_sampler.cpp
     src/planning/ompl/certified_validity.cpp
     src/planning/ompl/deformation_sampler.cpp
@@ -56,9 +59,12 @@ if(MCCD_HAVE_OMPL)
     src/planning/ompl/run_monitor.cpp
     src/planning/ompl/ompl_planner.cpp
   )
-  target_compile_definitions(mccd_core PRIVATE MCCD_HAVE_OMPL=1)
-  target_include_directories(mccd_core SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
-  target_link_libraries(mccd_core PRIVATE ${OMPL_LIBRARIES})
+  target_include_directories(mccd_ompl PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/include)
+  target_include_directories(mccd_ompl SYSTEM PRIVATE ${OMPL_INCLUDE_DIRS})
+  target_link_libraries(mccd_ompl PRIVATE Eigen3::Eigen mccd_warnings)
+  target_link_libraries(mccd_core PRIVATE mccd_ompl ${OMPL_LIBRARIES})
+  set_property(SOURCE src/core/build_info.cpp APPEND PROPERTY COMPILE_DEFINITIONS MCCD_HAVE_OMPL=1)
+  set_property(SOURCE src/core/build_info.cpp APPEND PROPERTY INCLUDE_DIRECTORIES ${OMPL_INCLUDE_DIRS})  # OMPL_VERSION
 else()
   target_sources(mccd_core PRIVATE src/planning/ompl_unavailable.cpp)
 endif()

@@ -1,11 +1,12 @@
 """Runs every atheris fuzz target for a while and prints executions and seconds per target.
 
-    python tests/fuzz/run.py [--seconds 60] [--targets scenario plan npz cli] [--out build/fuzz]
+    python tests/fuzz/run.py [--seconds 60] [--targets scenario plan npz cli] [--out build/fuzz] [--jobs N]
 
-Each target runs in its own process (libFuzzer's -max_total_time), with a corpus directory
-OUT/corpus/TARGET seeded here (scenarios/*.toml; a plan and a simulation of paper_case1, made with
-the installed mccd) and kept between runs, so longer or repeated runs go deeper. A crash, a
-timeout (-timeout, seconds per input) or an out-of-memory input saves the input as
+Each target runs in its own process (libFuzzer's -max_total_time), --jobs of them at a time (one per
+core by default: each fuzzer is single-threaded, so side by side they lose no executions), with a
+corpus directory OUT/corpus/TARGET seeded here (scenarios/*.toml; a plan and a simulation of
+paper_case1, made with the installed mccd) and kept between runs, so longer or repeated runs go
+deeper. A crash, a timeout (-timeout, seconds per input) or an out-of-memory input saves the input as
 OUT/artifacts/TARGET/crash-* (or timeout-*, oom-*) and makes this script exit 1. The table is also
 written to OUT/results.json.
 """
@@ -14,11 +15,13 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import re
 import shutil
 import subprocess
 import sys
 import time
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 HERE = Path(__file__).resolve().parent
@@ -55,9 +58,9 @@ def seed(target: str, corpus: Path) -> None:
 
 
 def run(target: str, seconds: int, out: Path) -> dict[str, object]:
+    """Fuzzes ``target`` for ``seconds`` from its (already seeded) corpus and returns its table row."""
     corpus = out / "corpus" / target
     artifacts = out / "artifacts" / target
-    seed(target, corpus)
     artifacts.mkdir(parents=True, exist_ok=True)
     command = [
         sys.executable,
@@ -92,15 +95,20 @@ def main() -> int:
     cli.add_argument("--seconds", type=int, default=60, help="fuzzing time per target")
     cli.add_argument("--targets", nargs="+", choices=TARGETS, default=list(TARGETS))
     cli.add_argument("--out", type=Path, default=REPO / "build" / "fuzz")
+    cli.add_argument("--jobs", type=int, default=os.cpu_count() or 1, help="targets fuzzed at a time")
     args = cli.parse_args()
-    args.out.mkdir(parents=True, exist_ok=True)
-    results = []
+    if args.jobs < 1:
+        cli.error("--jobs must be at least 1")
+    out = args.out.resolve()
+    out.mkdir(parents=True, exist_ok=True)
+    for target in args.targets:  # in this process, before the fuzzers start: seeding imports and runs mccd
+        seed(target, out / "corpus" / target)
     print(f"{'target':<10} {'ok':<4} {'executions':>10} {'seconds':>8} {'corpus':>7}  artifacts")
-    for target in args.targets:
-        row = run(target, args.seconds, args.out.resolve())
-        results.append(row)
+    with ThreadPoolExecutor(max_workers=args.jobs) as pool:  # threads only wait for their fuzzer processes
+        results = list(pool.map(lambda target: run(target, args.seconds, out), args.targets))
+    for row in results:
         print(
-            f"{target:<10} {'yes' if row['ok'] else 'NO':<4} {row['executions']!s:>10} {row['seconds']:>8} "
+            f"{row['target']:<10} {'yes' if row['ok'] else 'NO':<4} {row['executions']!s:>10} {row['seconds']:>8} "
             f"{row['corpus_files']:>7}  {' '.join(row['artifacts']) or '-'}",  # type: ignore[arg-type]
             flush=True,
         )
