@@ -75,6 +75,18 @@ def test_the_new_users_scenario_gets_a_plan_within_its_budget(diagonal):
     assert _certified(diagonal, r)
 
 
+def test_the_incumbents_are_optimal_whatever_the_joint_weight(diagonal):
+    # The incumbent searches once inherited W: at W = 1.5 the weighted 4-move search offered a plan
+    # of 711.69 where the 4-move optimum is 391.92. They run at W = 1 now, and that plan is within
+    # W of the weighted search's proven bound, so the search ends there, solved.
+    four = mccd.plan(diagonal, moves=4, incumbents=False)
+    r = mccd.plan(diagonal, moves=8, suboptimality=1.5, max_expansions=DIAGONAL_EXPANSIONS)
+    assert four.solved and r.solved
+    assert r.objective <= four.objective * (1 + 1e-12)
+    assert r.stats.lower_bound <= r.objective <= 1.5 * r.stats.lower_bound
+    assert _certified(diagonal, r)
+
+
 @pytest.mark.parametrize("weight", [1.2, 2.0])
 def test_suboptimality_bounds_the_cost_and_the_bound_holds(paper1, weight):
     optimal = mccd.plan(paper1, moves=8, incumbents=False)

@@ -33,11 +33,16 @@ constexpr double kIncumbentMinimumS = 0.1;
 
 // An incumbent search's limits: kIncumbentShare of the time spent so far, at most what is left of
 // the budget, and what is left of the memory. The expansion limit is the joint search's own: a
-// cheap plan found past it is still worth having.
+// cheap plan found past it is still worth having. It is optimal (W = 1) whatever the joint search's
+// W: a weighted 4-move search can return a plan up to W times the 4-move optimum, worse than the
+// optimum it should offer, and on some inputs it wanders longer than the optimal one.
 PlannerSettings incumbent_settings(const PlannerSettings& settings, double elapsed_s, double used_mb) {
-  return side_search_settings(
+  PlannerSettings sub = side_search_settings(
       settings, std::min(std::max(kIncumbentShare * elapsed_s, kIncumbentMinimumS), settings.time_limit_s - elapsed_s),
       settings.max_memory_mb - used_mb, -1);
+  sub.suboptimality = 1;
+  sub.anytime = false;
+  return sub;
 }
 
 // At each probe of a long joint search, tries the cheap plans not found yet: the sum-cost plan by
