@@ -70,14 +70,15 @@ test-long: install
 # ASan + UBSan (docs/testing.md#sanitizers): one CMake build in build/sanitize makes both the C++ tests and
 # the module mccd._core; the Python suite then runs against python/mccd plus that module, staged in
 # build/sanitize/site and put first on PYTHONPATH (the .venv install is not touched). -O1 without NDEBUG:
-# Eigen's bounds asserts stay on. Any UB report fails the run (-fno-sanitize-recover, halt_on_error).
+# Eigen's bounds asserts stay on. -g1: line tables only, enough for the reports' stack traces and about
+# 30 % quicker to compile than -g. Any UB report fails the run (-fno-sanitize-recover, halt_on_error).
 SAN_DIR := build/sanitize
 SAN_SITE := $(SAN_DIR)/site
 # EIGEN_MALLOC_ALREADY_ALIGNED=1: under ASan, Eigen switches to its own offset-pointer aligned malloc,
 # while the (unsanitized) libompl frees Eigen buffers with plain free: the two would disagree on the
 # same template instances (ASan: bad-free in ompl::ProlateHyperspheroid). glibc's malloc is 16-byte
 # aligned on LP64, all that Eigen needs here (no AVX), so both use plain malloc/free.
-SAN_FLAGS := -O1 -g -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined \
+SAN_FLAGS := -O1 -g1 -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined \
   -DEIGEN_MALLOC_ALREADY_ALIGNED=1
 SAN_UBSAN := UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 # CPython's allocations are not freed at exit, so leak reports under Python would be noise; the C++ tests keep them.
