@@ -41,7 +41,6 @@ PlannerSettings incumbent_settings(const PlannerSettings& settings, double elaps
       settings, std::min(std::max(kIncumbentShare * elapsed_s, kIncumbentMinimumS), settings.time_limit_s - elapsed_s),
       settings.max_memory_mb - used_mb, -1);
   sub.suboptimality = 1;
-  sub.anytime = false;
   return sub;
 }
 

@@ -21,6 +21,7 @@ PlannerSettings side_search_settings(const PlannerSettings& settings, double tim
   PlannerSettings sub = settings;
   sub.diagnose = false;
   sub.incumbents = false;
+  sub.anytime = false;
   sub.time_limit_s = time_limit_s;
   sub.max_memory_mb = max_memory_mb;
   sub.max_expansions = max_expansions;

@@ -18,8 +18,9 @@ struct Subproblem {
 Subproblem subproblem(const StepChecker& checker, const std::vector<Vec2>& start, const std::vector<Vec2>& goal,
                       const std::vector<int>& clusters);
 
-// The settings of a side search: the caller's, without diagnosis or incumbent searches of its
-// own, with these limits (max_expansions < 0: none).
+// The settings of a side search: the caller's, without diagnosis, incumbent searches or anytime
+// restarts of its own (a side search's caller wants its first answer), with these limits
+// (max_expansions < 0: none).
 PlannerSettings side_search_settings(const PlannerSettings& settings, double time_limit_s, double max_memory_mb,
                                      long long max_expansions);
 
