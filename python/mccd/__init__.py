@@ -87,6 +87,7 @@ if TYPE_CHECKING:
     # command line's start-up load only what they run. This block is the list's one source: it is
     # read back at import time, and it gives type checkers the names.
     from mccd.exit_codes import ExitCode
+    from mccd.generator import GeneratorError, GeneratorParams, GoalShape, generate_scenario, scenario_toml
     from mccd.layout import generate_followers, layout_margin
     from mccd.pipeline import RunOutcome, RunStatus, run_pipeline
     from mccd.plan_io import (
@@ -215,6 +216,12 @@ __all__ = [
     # layouts
     "generate_followers",
     "layout_margin",
+    # random scenarios
+    "GeneratorError",
+    "GeneratorParams",
+    "GoalShape",
+    "generate_scenario",
+    "scenario_toml",
     # plans
     "PLAN_FORMAT",
     "Plan",
