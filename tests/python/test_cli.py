@@ -89,7 +89,7 @@ def test_help_exits_0(capsys):
 
 
 @pytest.mark.parametrize(
-    "command", ["check", "verify", "plan", "simulate", "run", "report", "animate", "generate-followers", "bench"]
+    "command", ["check", "verify", "plan", "simulate", "run", "report", "animate", "new", "generate-followers", "bench"]
 )
 def test_subcommand_help_documents_every_option(capsys, command):
     code, out, _ = _run(capsys, command, "--help")
