@@ -89,7 +89,8 @@ def test_help_exits_0(capsys):
 
 
 @pytest.mark.parametrize(
-    "command", ["check", "verify", "plan", "simulate", "run", "report", "animate", "new", "generate-followers", "bench"]
+    "command",
+    ["check", "verify", "plan", "simulate", "run", "report", "animate", "new", "generate-followers", "sweep", "bench"],
 )
 def test_subcommand_help_documents_every_option(capsys, command):
     code, out, _ = _run(capsys, command, "--help")

@@ -102,7 +102,7 @@ def _option_blocks(text: str) -> dict[str, str]:
 
 
 @pytest.mark.parametrize(
-    "command", ["check", "plan", "verify", "simulate", "run", "new", "generate-followers", "schema", "bench"]
+    "command", ["check", "plan", "verify", "simulate", "run", "new", "generate-followers", "schema", "sweep", "bench"]
 )
 def test_help_states_each_default_once(capsys, command):
     assert main([command, "--help"]) == 0

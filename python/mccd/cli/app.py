@@ -16,7 +16,21 @@ from rich.console import Console
 
 from mccd import _core
 from mccd._core import ErrorCode
-from mccd.cli import animate, bench, check, export, generate_followers, new, plan, report, run, schema, simulate, verify
+from mccd.cli import (
+    animate,
+    bench,
+    check,
+    export,
+    generate_followers,
+    new,
+    plan,
+    report,
+    run,
+    schema,
+    simulate,
+    sweep,
+    verify,
+)
 from mccd.cli.json_output import emit_error
 from mccd.cli.options import DefaultsFormatter
 from mccd.exit_codes import MEANING, ExitCode
@@ -24,7 +38,7 @@ from mccd.exit_codes import MEANING, ExitCode
 __all__ = ["main", "parser"]
 
 #: The subcommands, in the order --help lists them.
-COMMANDS = (check, plan, verify, simulate, run, report, animate, export, new, generate_followers, schema, bench)
+COMMANDS = (check, plan, verify, simulate, run, report, animate, export, new, generate_followers, schema, sweep, bench)
 
 #: Refusals that --force overrides, by their error code, and the commands that take --force.
 _FORCEABLE = (ErrorCode.THEOREM3, ErrorCode.DT_TOO_LARGE)

@@ -1,0 +1,135 @@
+"""Running one sweep point (in a Dask worker process): its pipeline, and the row it leaves.
+
+`run_point` never raises for what a point does: bad input, an error of any stage and the planner's
+limits all become the row's ``status`` and ``message`` (`SweepStatus`), so that one point never
+stops the sweep. Only a dead worker (a segfault, an out-of-memory kill) leaves no row: the engine
+records that point as ``crashed``.
+"""
+
+from __future__ import annotations
+
+import os
+import platform
+import signal
+import time
+import traceback
+from dataclasses import dataclass
+from enum import StrEnum
+from pathlib import Path
+from typing import Any
+
+from mccd import _core
+from mccd.run_dir import RunStatus
+from mccd.sweep.points import SweepBase, SweepPoint, point_scenario
+from mccd.sweep.spec import RUN_OPTIONS, Stage
+
+__all__ = ["CRASH_HOOK_ENV", "PointTask", "SweepStatus", "run_point", "run_points", "warm_up"]
+
+#: Test hook: a worker whose environment sets this to a point's index dies of SIGSEGV on that point.
+CRASH_HOOK_ENV = "MCCD_SWEEP_CRASH_ON_POINT"
+
+
+class SweepStatus(StrEnum):
+    """How a point ended, beyond the run's own statuses (`mccd.run_dir.RunStatus`, e.g. ``ok``)."""
+
+    BAD_INPUT = "bad_input"  # the point's values make an invalid scenario or run option
+    ERROR = "error"  # a stage raised
+    CRASHED = "crashed"  # the worker process died on it (segfault, memory kill)
+
+
+@dataclass(frozen=True)
+class PointTask:
+    """What a worker needs to run one point (pickled to it)."""
+
+    base: SweepBase
+    point: SweepPoint
+    stage: Stage
+    time_limit_s: float | None
+    runs_dir: str  # audit stage: the point's run files go to runs_dir/<point id>/
+
+
+def warm_up() -> None:
+    """Imports what every point needs, once per worker before the first point (not in its time)."""
+    import mccd.pipeline
+    import mccd.planning  # noqa: F401
+
+
+def run_point(task: PointTask) -> dict[str, Any]:
+    """The row of ``task``'s point (`mccd.sweep.results.ROW_COLUMNS`); never raises for the point's own failures."""
+    started = time.perf_counter()
+    if os.environ.get(CRASH_HOOK_ENV) == str(task.point.index):
+        os.kill(os.getpid(), signal.SIGSEGV)  # dies as a crashing extension would
+    row: dict[str, Any] = {"point_id": task.point.point_id, "index": task.point.index, **task.point.values, **_host()}
+    try:
+        scenario = point_scenario(task.base, task.point)
+        row.update(clusters=len(scenario.clusters), nfz=len(scenario.spec.nfz))
+        options = {RUN_OPTIONS[k]: v for k, v in task.point.run_options().items()}
+        if task.time_limit_s is not None:
+            options.setdefault("time_limit", task.time_limit_s)
+        if task.stage == Stage.PLAN:
+            _plan_only(scenario, options, row)
+        else:
+            _whole_pipeline(scenario, options, Path(task.runs_dir) / task.point.point_id, row)
+    except _core.InvalidInputError as exc:
+        row.update(status=SweepStatus.BAD_INPUT.value, message=str(exc))
+    except Exception as exc:  # any stage's failure is this point's result
+        last = traceback.extract_tb(exc.__traceback__)[-1:]
+        where = f" ({last[0].filename}:{last[0].lineno})" if last else ""
+        row.update(status=SweepStatus.ERROR.value, message=f"{type(exc).__name__}: {exc}{where}")
+    row["wall_s"] = time.perf_counter() - started
+    return row
+
+
+def run_points(tasks: list[PointTask]) -> list[dict[str, Any]]:
+    """The rows of a batch of points, run one after the other (one Dask task: see `mccd.sweep.engine`)."""
+    return [run_point(task) for task in tasks]
+
+
+def _host() -> dict[str, Any]:
+    from mccd import __version__
+
+    return {"host": platform.node(), "mccd_version": __version__, "ompl_version": str(_core.OMPL_VERSION)}
+
+
+def _plan_fields(result: _core.PlanResult, row: dict[str, Any]) -> None:
+    stats = result.stats
+    solved = bool(result.has_plan)
+    row.update(
+        plan_status=str(result.status),
+        plan_cost=float(result.cost) if solved else None,
+        lower_bound=float(stats.lower_bound) if stats.lower_bound < float("inf") else None,
+        steps=len(result.waypoints) - 1 if solved else None,
+        plan_time_s=float(stats.time_s),
+        expansions=int(stats.expanded),
+        generated=int(stats.generated),
+        peak_memory_mb=float(stats.peak_memory_mb),
+    )
+    if solved and row["lower_bound"]:
+        row["gap"] = float(result.objective) / row["lower_bound"] - 1.0
+
+
+def _plan_only(scenario: Any, options: dict[str, Any], row: dict[str, Any]) -> None:
+    from mccd.planning import plan
+
+    result = plan(scenario, progress=False, **options)
+    _plan_fields(result, row)
+    solved = str(result.status) == str(_core.PlanStatus.SOLVED)
+    row.update(status=RunStatus.OK.value if solved else str(result.status), message="")
+
+
+def _whole_pipeline(scenario: Any, options: dict[str, Any], out: Path, row: dict[str, Any]) -> None:
+    from mccd.pipeline import run_pipeline
+
+    outcome = run_pipeline(scenario, out, report=False, animation=False, progress=False, **options)
+    _plan_fields(outcome.plan_result, row)
+    row.update(status=str(outcome.status), message="", run_dir=str(out))
+    if outcome.plan is not None and outcome.plan.cost is not None:
+        row["plan_cost"] = float(outcome.plan.cost)  # refined or not: the plan that flew
+    if outcome.verification is not None:
+        row["certified"] = bool(outcome.verification.valid)
+    if outcome.audit is not None:
+        row["audit_passed"] = bool(outcome.audit.passed)
+        ratios = [c["deviation_ratio"] for c in outcome.audit.to_dict()["clusters"]]
+        row["deviation_ratios"] = ratios
+        finite = [r for r in ratios if r is not None]
+        row["max_deviation_ratio"] = max(finite) if len(finite) == len(ratios) and finite else None

@@ -1,0 +1,333 @@
+"""mccd sweep: the sweep file, the Dask engine (local cluster and a real scheduler with real worker
+processes), resumption, crashes, and the results it writes."""
+
+from __future__ import annotations
+
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from pathlib import Path
+
+import pyarrow.csv
+import pyarrow.parquet
+import pytest
+
+import mccd
+from mccd.sweep import SweepError, load_sweep, run_sweep
+from mccd.sweep.results import POINTS_DIR, stored_rows
+from mccd.sweep.run_point import CRASH_HOOK_ENV
+
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+
+#: Deterministic columns: what any two runs of the same point agree on.
+STABLE = ("point_id", "index", "moves", "scenario.timing.step_duration", "status", "plan_cost", "expansions", "steps")
+
+
+def sweep_file(tmp_path: Path, body: str, name: str = "sweep.toml") -> Path:
+    path = tmp_path / name
+    path.write_text(body, encoding="utf-8")
+    return path
+
+
+def tiny(tmp_path: Path, *, stop_after: str = "plan", extra_axes: str = "") -> Path:
+    """Four quick points on paper case 2: moves x step duration."""
+    return sweep_file(
+        tmp_path,
+        f"""
+name = "tiny"
+[base]
+scenario = "{SCENARIOS / "paper_case2.toml"}"
+[axes]
+moves = [4, 8]
+"scenario.timing.step_duration" = [20.0, 30.0]
+{extra_axes}
+[run]
+stop_after = "{stop_after}"
+time_limit_s = 20
+max_memory_mb = 2048
+""",
+    )
+
+
+def stable(rows: list[dict]) -> list[tuple]:
+    return [tuple(r.get(c) for c in STABLE) for r in rows]
+
+
+# ------------------------------------------------------------------------------------- sweep file
+
+
+def test_a_bad_sweep_file_lists_every_error_with_its_field(tmp_path: Path) -> None:
+    path = sweep_file(
+        tmp_path,
+        """
+name = ""
+[base]
+[axes]
+moves = [4, 8]
+speed = [1, 2]
+"scenario.timing.no_such_field" = [1.0]
+"scenario.cluster" = [1]
+"generate.clusters" = [1, 2]
+[run]
+stop_after = "fly"
+""",
+    )
+    with pytest.raises(SweepError) as info:
+        load_sweep(path)
+    message = str(info.value)
+    assert str(path) in message
+    for expected in (
+        "name",
+        "base",
+        "stop_after",
+        "axis 'speed' is not a run option",
+        "'no_such_field' is not a field of the scenario format",
+        "axis 'scenario.cluster' names a whole table",
+        "axis 'generate.clusters' sets a generator parameter, but the base is a scenario file",
+    ):
+        assert expected in message, expected
+    assert len(info.value.issues) >= 7
+    assert isinstance(info.value, ValueError)  # an InvalidInputError: mccd.MccdError and ValueError
+
+
+def test_axes_and_points_are_exclusive_and_the_product_is_bounded(tmp_path: Path) -> None:
+    base = f'name = "x"\n[base]\nscenario = "{SCENARIOS / "paper_case2.toml"}"\n'
+    both = sweep_file(tmp_path, base + "[axes]\nmoves = [4]\n[[points]]\nmoves = 8\n")
+    with pytest.raises(SweepError, match="not both"):
+        load_sweep(both)
+    huge = sweep_file(
+        tmp_path,
+        f'name = "x"\n[base]\nscenario = "{SCENARIOS / "paper_case2.toml"}"\n[axes]\n'
+        '"scenario.seed" = {stop = 1000}\n"scenario.timing.step_duration" = {start = 1, stop = 1000}\n',
+        "huge.toml",
+    )
+    with pytest.raises(SweepError, match="more than the 100000 allowed"):
+        load_sweep(huge)
+
+
+def test_the_points_are_the_product_in_order_or_the_explicit_list(tmp_path: Path) -> None:
+    spec = load_sweep(tiny(tmp_path))
+    assert spec.point_values() == [
+        {"moves": 4, "scenario.timing.step_duration": 20.0},
+        {"moves": 4, "scenario.timing.step_duration": 30.0},
+        {"moves": 8, "scenario.timing.step_duration": 20.0},
+        {"moves": 8, "scenario.timing.step_duration": 30.0},
+    ]
+    listed = sweep_file(
+        tmp_path,
+        f'name = "x"\n[base]\nscenario = "{SCENARIOS / "paper_case2.toml"}"\n'
+        '[[points]]\nmoves = 8\n[[points]]\nmoves = 4\n"scenario.seed" = 3\n',
+        "listed.toml",
+    )
+    spec = load_sweep(listed)
+    assert spec.point_values() == [{"moves": 8}, {"moves": 4, "scenario.seed": 3}]
+    assert spec.axis_names() == ["moves", "scenario.seed"]
+
+
+# ------------------------------------------------------------------------------------- engine
+
+
+def test_a_local_sweep_writes_every_row_the_tables_and_the_summary(tmp_path: Path) -> None:
+    out = tmp_path / "out"
+    outcome = run_sweep(tiny(tmp_path), out, workers=2, progress=False)
+    assert (outcome.ran, outcome.skipped, outcome.workers) == (4, 0, 2)
+    assert [r["status"] for r in outcome.rows] == ["ok"] * 4
+    by_moves = {r["moves"]: r for r in outcome.rows}
+    assert by_moves[4]["plan_cost"] > by_moves[8]["plan_cost"] > 0  # the 8-move lattice holds the 4-move plans
+    assert all(r["lower_bound"] == pytest.approx(r["plan_cost"]) for r in outcome.rows)  # optimal: no gap
+    table = pyarrow.parquet.read_table(out / "results.parquet").to_pylist()
+    assert stable(table) == stable(outcome.rows)
+    csv = pyarrow.csv.read_csv(out / "results.csv").to_pylist()
+    assert [r["point_id"] for r in csv] == [r["point_id"] for r in outcome.rows]
+    summary = (out / "summary.md").read_text(encoding="utf-8")
+    assert "| ok | 4 |" in summary and "## Against moves" in summary
+    assert (out / "plots" / "moves.png").stat().st_size > 1000
+    manifest = json.loads((out / "sweep.json").read_text(encoding="utf-8"))
+    assert [p["point_id"] for p in manifest["points"]] == [r["point_id"] for r in outcome.rows]
+
+
+def test_the_audit_stage_flies_each_point_and_records_the_deviation(tmp_path: Path) -> None:
+    path = sweep_file(
+        tmp_path,
+        f"""
+name = "fly"
+[base]
+scenario = "{SCENARIOS / "paper_case2.toml"}"
+[[points]]
+moves = 8
+[[points]]
+moves = 8
+"scenario.timing.step_duration" = -1.0
+[run]
+stop_after = "audit"
+""",
+    )
+    outcome = run_sweep(path, tmp_path / "out", workers=1, progress=False)
+    flown, bad = outcome.rows
+    assert flown["status"] == "ok" and flown["certified"] is True and flown["audit_passed"] is True
+    assert len(flown["deviation_ratios"]) == 2
+    assert 0 < flown["max_deviation_ratio"] == max(flown["deviation_ratios"]) < 1
+    assert (Path(flown["run_dir"]) / "sim.npz").is_file()
+    assert bad["status"] == "bad_input" and "step_duration" in bad["message"]
+
+
+def test_a_segfaulting_point_is_recorded_and_the_sweep_completes(tmp_path: Path, monkeypatch) -> None:
+    monkeypatch.setenv(CRASH_HOOK_ENV, "1")  # the workers inherit it: point 1 dies of SIGSEGV
+    outcome = run_sweep(tiny(tmp_path), tmp_path / "out", workers=2, progress=False)
+    assert [r["status"] for r in outcome.rows] == ["ok", "crashed", "ok", "ok"]
+    assert "died" in outcome.rows[1]["message"]
+    assert outcome.rows[1]["moves"] == 4  # the crashed row keeps its axis values
+    assert outcome.failed == 1
+
+
+def test_a_rerun_skips_the_stored_points_and_an_edit_reruns_them(tmp_path: Path) -> None:
+    path, out = tiny(tmp_path), tmp_path / "out"
+    first = run_sweep(path, out, workers=1, progress=False)
+    files = sorted((out / POINTS_DIR).glob("*.json"))
+    assert len(files) >= 2  # the first task holds one point; the next ones are batched
+    lost = len(json.loads(files[-1].read_text())["rows"])
+    files[-1].unlink()  # as if that task never finished
+    again = run_sweep(path, out, workers=1, progress=False)
+    assert (again.ran, again.skipped) == (lost, 4 - lost)
+    assert stable(again.rows) == stable(first.rows)
+    path.write_text(path.read_text().replace("time_limit_s = 20", "time_limit_s = 21"))  # another sweep
+    edited = run_sweep(path, out, workers=1, progress=False)
+    assert (edited.ran, edited.skipped) == (4, 0)
+
+
+def _slow_sweep(tmp_path: Path, points: int) -> Path:
+    """Points that each plan paper case 1 with 8 moves (about a second each)."""
+    return sweep_file(
+        tmp_path,
+        f"""
+name = "slow"
+[base]
+scenario = "{SCENARIOS / "paper_case1.toml"}"
+[axes]
+moves = [8]
+"scenario.timing.step_duration" = {{start = 10, stop = {10 + points}}}
+[run]
+stop_after = "plan"
+""",
+        "slow.toml",
+    )
+
+
+def test_resume_after_killing_the_sweep_runs_only_the_missing_points(tmp_path: Path) -> None:
+    path, out, total = _slow_sweep(tmp_path, 8), tmp_path / "out", 8
+    process = subprocess.Popen(
+        [sys.executable, "-m", "mccd", "sweep", str(path), "--out", str(out), "--workers", "1", "--no-progress"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,  # its workers are killed with it
+    )
+    deadline = time.monotonic() + 120
+    while len(stored_rows(out)) < 2 and time.monotonic() < deadline and process.poll() is None:
+        time.sleep(0.05)
+    os.killpg(process.pid, signal.SIGKILL)
+    process.wait()
+    done = len(stored_rows(out))
+    assert 2 <= done < total, done
+    outcome = run_sweep(path, out, workers=2, progress=False)
+    assert (outcome.ran, outcome.skipped) == (total - done, done)
+    assert [r["status"] for r in outcome.rows] == ["ok"] * total
+    assert len({r["plan_cost"] for r in outcome.rows}) == 1  # step timing does not change the plan
+
+
+@pytest.fixture
+def dask_cluster(tmp_path: Path):
+    """A real Dask scheduler and two real single-threaded worker processes on localhost."""
+    scheduler_file = tmp_path / "scheduler.json"
+    processes = [
+        subprocess.Popen(
+            [sys.executable, "-m", "distributed.cli.dask_scheduler", "--scheduler-file", str(scheduler_file),
+             "--host", "127.0.0.1", "--port", "0", "--no-dashboard", "--dashboard-address", ":0"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.DEVNULL,
+        )
+    ]  # fmt: skip
+    try:
+        deadline = time.monotonic() + 60
+        while not scheduler_file.exists() and time.monotonic() < deadline:
+            time.sleep(0.05)
+        for _ in range(2):
+            processes.append(
+                subprocess.Popen(
+                    [sys.executable, "-m", "distributed.cli.dask_worker", "--scheduler-file", str(scheduler_file),
+                     "--nthreads", "1", "--no-dashboard", "--memory-limit", "2GB"],
+                    stdout=subprocess.DEVNULL,
+                    stderr=subprocess.DEVNULL,
+                )
+            )  # fmt: skip
+        address = json.loads(scheduler_file.read_text())["address"]
+        from distributed import Client
+
+        with Client(address, timeout="30s") as client:
+            client.wait_for_workers(2, timeout=60)
+        yield address
+    finally:
+        for p in reversed(processes):
+            p.terminate()
+        for p in processes:
+            try:
+                p.wait(timeout=30)
+            except subprocess.TimeoutExpired:
+                p.kill()
+
+
+def test_a_real_scheduler_gives_the_local_clusters_table(tmp_path: Path, dask_cluster: str) -> None:
+    path = tiny(tmp_path)
+    remote = run_sweep(path, tmp_path / "remote", scheduler=dask_cluster, progress=False)
+    assert remote.workers == 2 and remote.scheduler == dask_cluster
+    local = run_sweep(path, tmp_path / "local", progress=False)
+    assert stable(remote.rows) == stable(local.rows)
+    assert [r["status"] for r in remote.rows] == ["ok"] * 4
+    remote_table = pyarrow.parquet.read_table(tmp_path / "remote" / "results.parquet").to_pylist()
+    local_table = pyarrow.parquet.read_table(tmp_path / "local" / "results.parquet").to_pylist()
+    assert stable(remote_table) == stable(local_table)
+
+
+# ------------------------------------------------------------------------------------- CLI
+
+
+def test_a_directory_of_other_files_is_refused_and_an_input_never_overwritten(tmp_path: Path) -> None:
+    path = tiny(tmp_path)  # tmp_path holds sweep.toml: not a sweep's directory
+    with pytest.raises(mccd.InvalidInputError, match="not a sweep's") as info:
+        run_sweep(path, tmp_path, progress=False)
+    assert info.value.field == "out"
+    (tmp_path / "d").mkdir()
+    named = sweep_file(tmp_path / "d", path.read_text(), name="summary.md")  # named as an output
+    (tmp_path / "d" / "sweep.json").write_text("{}")  # as if an earlier sweep's directory
+    with pytest.raises(mccd.InvalidInputError, match="refusing to overwrite"):
+        run_sweep(named, tmp_path / "d", progress=False)
+    assert named.read_text() == path.read_text()
+
+
+def test_the_cli_runs_a_sweep_and_refuses_a_bad_file(tmp_path: Path) -> None:
+    good = subprocess.run(
+        [sys.executable, "-m", "mccd", "sweep", str(tiny(tmp_path)), "--out", str(tmp_path / "o"), "--no-progress"],
+        capture_output=True,
+        text=True,
+        timeout=300,
+    )
+    assert good.returncode == 0, good.stderr
+    assert "sweep 'tiny': 4 point(s), 4 run now, 0 stored before; 4 ok" in good.stdout
+    bad = sweep_file(tmp_path, 'name = "b"\n[base]\nscenario = "x.toml"\n[axes]\nspeed = [1]\n', "bad.toml")
+    refused = subprocess.run(
+        [sys.executable, "-m", "mccd", "sweep", str(bad), "--out", str(tmp_path / "b")],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert refused.returncode == 2
+    assert "axes.speed" in refused.stderr and "Traceback" not in refused.stderr
+    zero = subprocess.run(
+        [sys.executable, "-m", "mccd", "sweep", str(bad), "--out", str(tmp_path / "b"), "--workers", "0"],
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    assert zero.returncode == 2 and "--workers must be >= 1" in zero.stderr
