@@ -31,10 +31,10 @@ from pathlib import Path
 from typing import Any
 
 import mccd
+from mccd.bench.dispatch import execute_runs
 from mccd.bench.files import write_csv, write_json
 from mccd.bench.machine import machine_info
 from mccd.bench.planners import ASTAR_MAX_MEMORY_MB
-from mccd.bench.pool import execute_runs
 from mccd.bench.runs import RunRecord, RunSpec
 from mccd.bench.scenarios import INFEASIBLE_SCENARIOS, PLANNER_SCENARIOS
 

@@ -21,9 +21,9 @@ from pathlib import Path
 from typing import Any
 
 import mccd
+from mccd.bench.dispatch import execute_runs
 from mccd.bench.files import write_csv, write_json
 from mccd.bench.machine import machine_info
-from mccd.bench.pool import execute_runs
 from mccd.bench.runs import RunSpec
 from mccd.bench.scenarios import INFEASIBLE_SCENARIOS, PLANNER_SCENARIOS
 

@@ -28,9 +28,9 @@ from typing import Any
 from rich.console import Console
 from rich.table import Table
 
+from mccd.bench.dispatch import execute_runs
 from mccd.bench.files import write_csv, write_json
 from mccd.bench.machine import machine_info
-from mccd.bench.pool import execute_runs
 from mccd.bench.runs import RunSpec
 
 ROOT = Path(__file__).resolve().parents[1]

@@ -549,3 +549,21 @@ def test_merge_adds_a_planner_run_later_on_the_same_scenario(tmp_path, tiny_benc
     )
     with pytest.raises(mccd.InvalidInputError, match=r"scenario 'paper_case2' is .* in an earlier input"):
         merge_results([paper_dir, tmp_path / "elsewhere"], tmp_path / "mixed")
+
+
+def test_parallel_runs_on_dask_match_the_sequential_ones_each_on_its_own_core():
+    """jobs = 2: the runs are Dask tasks, each worker owning one core; the records equal jobs = 1's."""
+    from mccd.bench.dispatch import execute_runs
+    from mccd.bench.fresh_process import usable_cores
+    from mccd.bench.runs import RunSpec
+
+    specs = [
+        RunSpec(i, "paper_case2", str(PAPER2), f"astar-{moves}", budget, None, (budget,))
+        for i, (moves, budget) in enumerate([(8, 20.0), (4, 20.0), (8, 10.0), (4, 10.0)])
+    ]
+    sequential = execute_runs(specs, jobs=1, progress=False)
+    parallel = execute_runs(specs, jobs=2, progress=False)
+    assert [r.spec.run_id for r in parallel] == [0, 1, 2, 3]  # in the specs' order
+    assert [(r.status, r.cost, r.steps) for r in parallel] == [(r.status, r.cost, r.steps) for r in sequential]
+    assert all(r.status == "solved" and not r.error for r in parallel)
+    assert {r.core for r in parallel} == set(usable_cores(2))  # both cores used, never another

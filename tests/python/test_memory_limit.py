@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import pytest
 
-from mccd.bench.pool import execute_runs
+from mccd.bench.dispatch import execute_runs
 from mccd.bench.runs import RunSpec
 from scenario_helpers import SCENARIOS
 

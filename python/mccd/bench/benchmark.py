@@ -33,9 +33,10 @@ from mccd import _core
 from mccd._core import ErrorCode
 from mccd.bench.arena_log import ArenaExperiment, write_arena_log
 from mccd.bench.budgets import DEFAULT_BUDGETS, DEFAULT_SEEDS, validate_budgets
+from mccd.bench.dispatch import execute_runs
+from mccd.bench.fresh_process import usable_cores
 from mccd.bench.machine import machine_info
 from mccd.bench.planners import ASTAR_MAX_MEMORY_MB, available_bench_planners, is_anytime, resolve_planners
-from mccd.bench.pool import execute_runs, usable_cores
 from mccd.bench.report import BUDGETS_NOTE, FAIRNESS, markdown_report, write_runs, write_summary
 from mccd.bench.runs import RunRecord, budget_rows, build_runs
 from mccd.bench.summary import SummaryRow, reference_costs, summarize

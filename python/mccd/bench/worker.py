@@ -1,6 +1,6 @@
 """One benchmark run inside a fresh worker process: ``python -m mccd.bench.worker RUN.json RECORD.json CORE``.
 
-The parent starts the worker with thread pools of size 1 (``pool.WORKER_ENV``); the worker pins itself
+The parent starts the worker with thread pools of size 1 (``fresh_process.WORKER_ENV``); the worker pins itself
 to one core before it loads the scenario (threads started later, such as PRM*'s solution checker,
 inherit the affinity and share that core), loads the scenario, then times the planner call alone.
 The solved plan is re-certified with ``mccd.verify_plan`` after the timed part.
