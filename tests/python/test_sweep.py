@@ -331,3 +331,13 @@ def test_the_cli_runs_a_sweep_and_refuses_a_bad_file(tmp_path: Path) -> None:
         timeout=120,
     )
     assert zero.returncode == 2 and "--workers must be >= 1" in zero.stderr
+
+
+def test_batches_hold_about_half_a_second_of_points_by_their_median_time() -> None:
+    from mccd.sweep.engine import MAX_BATCH, TASK_TARGET_S, batch_size
+
+    assert batch_size([]) == 1  # nothing measured yet: one point per task
+    assert batch_size([0.01] * 5) == round(TASK_TARGET_S / 0.01)
+    assert batch_size([0.01, 0.01, 100.0]) == round(TASK_TARGET_S / 0.01)  # the median, not the mean
+    assert batch_size([2.0]) == 1
+    assert batch_size([1e-7]) == MAX_BATCH

@@ -4,8 +4,9 @@ The local cluster has one single-threaded worker process per usable core (or as 
 each with a memory limit that its nanny enforces (a worker that outgrows it is killed and
 restarted). It gives up on a task at the first death of its worker (``allowed-failures`` 0: the
 callers decide whether to retry) and hands each worker one task at a time (``worker-saturation``
-1: a task waiting on a worker that dies would count as killed too). Dask sets the workers' BLAS
-and OpenMP thread pools to one thread (``distributed.nanny.pre-spawn-environ``).
+1: a task waiting on a worker that dies would count as killed too), and its workers do not run
+Dask's statistical profiler (it would take its samples from the points' cores). Dask sets the
+workers' BLAS and OpenMP thread pools to one thread (``distributed.nanny.pre-spawn-environ``).
 """
 
 from __future__ import annotations
@@ -37,7 +38,13 @@ def dask_client(address: str | None, workers: int | None, memory_mb: float | Non
             yield client, address
         return
     n = workers if workers is not None else local_workers()
-    settings = {"distributed.scheduler.allowed-failures": 0, "distributed.scheduler.worker-saturation": 1.0}
+    settings = {
+        "distributed.scheduler.allowed-failures": 0,
+        "distributed.scheduler.worker-saturation": 1.0,
+        # The workers' statistical profiler samples every 10 ms: with one worker per core that is
+        # time taken from the points (about 15 % with tiny points on 2 cores).
+        "distributed.worker.profile.enabled": False,
+    }
     with (
         dask.config.set(settings),
         LocalCluster(

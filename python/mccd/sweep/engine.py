@@ -197,8 +197,10 @@ def _execute(client: Any, tasks: list[PointTask], progress: bool, *, initial: in
         pending.add(future)
 
     def refill() -> None:
-        while queue and len(in_flight) < IN_FLIGHT_PER_WORKER * max(workers, 1):
-            n = min(batch_size(durations), len(queue))
+        slots = IN_FLIGHT_PER_WORKER * max(workers, 1)
+        while queue and len(in_flight) < slots:
+            # Near the end, smaller batches: no worker idles while another runs a long last batch.
+            n = min(batch_size(durations), -(-len(queue) // slots))
             submit([queue.popleft() for _ in range(n)], 0)
 
     refill()
