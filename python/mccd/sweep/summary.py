@@ -153,6 +153,9 @@ def _plot_axis(out: Path, rows: Sequence[dict[str, Any]], axes: Sequence[str], a
             for ax in axs[0]:
                 ax.set_xticks(np.arange(len(values)), [str(v) for v in values])
     for ax, metric in zip(axs[0], panels, strict=True):
+        values = [float(r[metric]) for r in rows if metric in METRICS and r.get(metric) is not None]
+        if values and min(values) > 0 and max(values) > 100 * min(values):
+            ax.set_yscale("log")  # a scaling curve spans decades
         ax.set_xlabel(axis)
         ax.set_title(METRICS[metric][0] if metric in METRICS else "success rate (%)", fontsize=10)
         ax.grid(alpha=0.3)
