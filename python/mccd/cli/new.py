@@ -1,8 +1,10 @@
 """``mccd new --clusters M --nfz K --size W,H --seed S --out F.toml``: write a random scenario.
 
 The options are the fields of `mccd.generator.GeneratorParams` (with dashes), which validates them
-and holds their defaults. The file is written atomically and never replaces an existing file unless
-``--force``; ``--out -`` writes the scenario to standard output and the report to stderr.
+and holds their defaults. The generator is imported, and the options added, only when ``new`` is
+the command being parsed: every other command starts without it (about 28 ms). The file is
+written atomically and never replaces an existing file unless ``--force``; ``--out -`` writes the
+scenario to standard output and the report to stderr.
 """
 
 from __future__ import annotations
@@ -19,24 +21,32 @@ from mccd.atomic_write import write_text
 from mccd.cli.options import Subparsers, command
 from mccd.cli.printing import print_summary
 from mccd.exit_codes import ExitCode
-from mccd.generator import GeneratorParams, GoalShape, generate_scenario, scenario_toml
 from mccd.scenario import parse_scenario
 
 __all__ = ["register"]
 
-_FIELDS = GeneratorParams.model_fields
 #: How the summary names a scenario written to standard output.
 STDOUT_SOURCE = "<stdout>"
 
 
 def _default(name: str) -> object:
-    return _FIELDS[name].default
+    from mccd.generator import GeneratorParams
+
+    return GeneratorParams.model_fields[name].default
 
 
 def register(sub: Subparsers, *, invoked: str | None) -> None:
     parser = command(
         sub, "new", "write a random scenario with certified starts and goals and convex no-fly zones", scenario=None
     )
+    if invoked == "new":  # the generator's options, only when they will be parsed
+        _add_options(parser)
+    parser.set_defaults(handler=_new)
+
+
+def _add_options(parser: argparse.ArgumentParser) -> None:
+    from mccd.generator import GeneratorParams, GoalShape
+
     parser.add_argument("--clusters", type=int, required=True, metavar="M", help="number of clusters, at least 1")
     parser.add_argument("--nfz", type=int, required=True, metavar="K", help="number of no-fly zones, 0 or more")
     parser.add_argument(
@@ -110,7 +120,6 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
         "--follower-seed", type=int, default=_default("follower_seed"), metavar="S", help="seed of the follower layouts"
     )
     parser.add_argument("--name", default=None, help="scenario name (default: random_c<M>_nfz<K>_seed<S>)")
-    parser.set_defaults(handler=_new)
 
 
 def _pair(text: str) -> tuple[float, float]:
@@ -126,6 +135,8 @@ def _pair(text: str) -> tuple[float, float]:
 
 
 def _new(args: argparse.Namespace, console: Console) -> int:
+    from mccd.generator import GeneratorParams, generate_scenario, scenario_toml
+
     out = None if args.out == "-" else Path(args.out)
     if out is not None and not args.force and (out.exists() or out.is_symlink()):
         raise _core.InvalidInputError(
@@ -133,7 +144,8 @@ def _new(args: argparse.Namespace, console: Console) -> int:
             ErrorCode.INVALID_ARGUMENT,
             field="out",
         )
-    fields = {name: getattr(args, name) for name in _FIELDS if getattr(args, name, None) is not None}
+    names = GeneratorParams.model_fields
+    fields = {name: getattr(args, name) for name in names if getattr(args, name, None) is not None}
     text = scenario_toml(generate_scenario(**fields))
     # What is written is what the loader reads back (and the summary names the file).
     scenario = parse_scenario(text, STDOUT_SOURCE if out is None else str(out))
