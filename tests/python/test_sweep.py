@@ -108,6 +108,22 @@ def test_axes_and_points_are_exclusive_and_the_product_is_bounded(tmp_path: Path
         load_sweep(huge)
 
 
+@pytest.mark.parametrize(
+    ("axes", "expected"),
+    [
+        ("moves = [8, 8]", "points 0 and 1 are the same"),
+        ('moves = [8, "eight"]', "axis 'moves' mixes value types"),
+        ('"scenario.seed" = {start = 5, stop = 5}', "holds no value"),
+        ('moves = [8]\n"scenario.planner.moves" = [4]', "set the same thing"),
+        ('"scenario.seed" = {stop = 1000000000000}', "more than the 100000 allowed"),  # counted, not listed
+    ],
+)
+def test_points_that_cannot_be_told_apart_or_typed_are_refused(tmp_path: Path, axes: str, expected: str) -> None:
+    path = sweep_file(tmp_path, f'name = "x"\n[base]\nscenario = "{SCENARIOS / "paper_case2.toml"}"\n[axes]\n{axes}\n')
+    with pytest.raises(SweepError, match=expected):
+        load_sweep(path)
+
+
 def test_the_points_are_the_product_in_order_or_the_explicit_list(tmp_path: Path) -> None:
     spec = load_sweep(tiny(tmp_path))
     assert spec.point_values() == [
@@ -158,20 +174,88 @@ name = "fly"
 scenario = "{SCENARIOS / "paper_case2.toml"}"
 [[points]]
 moves = 8
-[[points]]
-moves = 8
-"scenario.timing.step_duration" = -1.0
 [run]
 stop_after = "audit"
 """,
     )
     outcome = run_sweep(path, tmp_path / "out", workers=1, progress=False)
-    flown, bad = outcome.rows
+    (flown,) = outcome.rows
     assert flown["status"] == "ok" and flown["certified"] is True and flown["audit_passed"] is True
     assert len(flown["deviation_ratios"]) == 2
     assert 0 < flown["max_deviation_ratio"] == max(flown["deviation_ratios"]) < 1
     assert (Path(flown["run_dir"]) / "sim.npz").is_file()
-    assert bad["status"] == "bad_input" and "step_duration" in bad["message"]
+    assert Path(flown["run_dir"]).is_absolute()
+
+
+def test_a_generated_base_with_list_values_and_an_impossible_point(tmp_path: Path) -> None:
+    """generate.size takes lists (JSON text in the tables); 40 clusters in 100 m x 100 m cannot be
+    placed: that point is bad_input, the others run."""
+    path = sweep_file(
+        tmp_path,
+        """
+name = "generated"
+[base.generate]
+nfz = 0
+[axes]
+"generate.clusters" = [1, 40]
+"generate.size" = [[100.0, 100.0], [120.0, 120.0]]
+moves = [8]
+[run]
+stop_after = "plan"
+time_limit_s = 20
+""",
+    )
+    outcome = run_sweep(path, tmp_path / "out", workers=2, progress=False)
+    statuses = {(r["generate.clusters"], tuple(r["generate.size"])): r["status"] for r in outcome.rows}
+    assert statuses == {(1, (100.0, 100.0)): "ok", (1, (120.0, 120.0)): "ok"} | {
+        (40, (100.0, 100.0)): "bad_input",
+        (40, (120.0, 120.0)): "bad_input",
+    }
+    assert all("cannot place 40 clusters" in r["message"] for r in outcome.rows if r["status"] == "bad_input")
+    csv = pyarrow.csv.read_csv(tmp_path / "out" / "results.csv").to_pylist()
+    assert [json.loads(r["generate.size"]) for r in csv] == [r["generate.size"] for r in outcome.rows]
+    summary = (tmp_path / "out" / "summary.md").read_text(encoding="utf-8")
+    assert "## Against generate.size" in summary and "[120.0, 120.0]" in summary
+
+
+def test_values_the_schema_refuses_are_reported_before_anything_runs(tmp_path: Path) -> None:
+    bad_value = sweep_file(
+        tmp_path,
+        f'name = "x"\n[base]\nscenario = "{SCENARIOS / "paper_case2.toml"}"\n[axes]\n'
+        '"scenario.timing.step_duration" = [20.0, -1.0]\n"scenario.cluster.eps" = [0.5, 0.0]\n',
+    )
+    with pytest.raises(SweepError) as info:
+        run_sweep(bad_value, tmp_path / "out", progress=False)
+    paths = sorted(i.path for i in info.value.issues)
+    assert paths == ["axes.scenario.cluster.eps", "axes.scenario.timing.step_duration"]
+    assert not (tmp_path / "out").exists()  # refused before anything was written
+    bad_params = sweep_file(
+        tmp_path,
+        '[base.generate]\nsize = [100.0, 100.0]\n[axes]\n"generate.clusters" = [1, 0]\n',
+        "params.toml",
+    )
+    bad_params.write_text('name = "x"\n' + bad_params.read_text())
+    with pytest.raises(SweepError, match=r"points\[1\].*clusters"):
+        run_sweep(bad_params, tmp_path / "out2", progress=False)
+
+
+def test_an_axis_time_limit_is_not_overridden_by_the_run_table(tmp_path: Path) -> None:
+    path = sweep_file(
+        tmp_path,
+        f"""
+name = "limits"
+[base]
+scenario = "{SCENARIOS / "paper_case1.toml"}"
+[axes]
+"scenario.planner.time_limit_s" = [0.3]
+moves = [4]
+[run]
+stop_after = "plan"
+time_limit_s = 60
+""",
+    )
+    (row,) = run_sweep(path, tmp_path / "out", workers=1, progress=False).rows
+    assert row["status"] == "time_limit" and row["plan_time_s"] < 5  # 0.3 s, not the run table's 60 s
 
 
 def test_a_segfaulting_point_is_recorded_and_the_sweep_completes(tmp_path: Path, monkeypatch) -> None:
@@ -193,9 +277,47 @@ def test_a_rerun_skips_the_stored_points_and_an_edit_reruns_them(tmp_path: Path)
     again = run_sweep(path, out, workers=1, progress=False)
     assert (again.ran, again.skipped) == (lost, 4 - lost)
     assert stable(again.rows) == stable(first.rows)
+    # Reordering an axis moves the stored points: they keep their results, at their new index.
+    path.write_text(path.read_text().replace("moves = [4, 8]", "moves = [8, 4]"))
+    moved = run_sweep(path, out, workers=1, progress=False)
+    assert (moved.ran, moved.skipped) == (0, 4)
+    assert [(r["index"], r["moves"]) for r in moved.rows] == [(0, 8), (1, 8), (2, 4), (3, 4)]
+    table = pyarrow.parquet.read_table(out / "results.parquet").to_pylist()
+    assert [(r["index"], r["moves"]) for r in table] == [(0, 8), (1, 8), (2, 4), (3, 4)]
     path.write_text(path.read_text().replace("time_limit_s = 20", "time_limit_s = 21"))  # another sweep
     edited = run_sweep(path, out, workers=1, progress=False)
     assert (edited.ran, edited.skipped) == (4, 0)
+
+
+def test_a_crash_inside_a_batch_is_pinned_on_its_point(tmp_path: Path, monkeypatch) -> None:
+    """40 tiny points: after the first ones, tasks hold batches; the batch with point 30 dies, its
+    points rerun one by one, and only point 30 (which dies again, twice) is crashed."""
+    monkeypatch.setenv(CRASH_HOOK_ENV, "30")
+    path = sweep_file(
+        tmp_path,
+        f"""
+name = "batches"
+[base]
+scenario = "{SCENARIOS / "paper_case2.toml"}"
+[axes]
+moves = [8]
+"scenario.seed" = {{stop = 40}}
+[run]
+stop_after = "plan"
+""",
+    )
+    outcome = run_sweep(path, tmp_path / "out", workers=2, progress=False)
+    assert [r["index"] for r in outcome.rows if r["status"] != "ok"] == [30]
+    assert outcome.rows[30]["status"] == "crashed" and "alone, 2 times" in outcome.rows[30]["message"]
+    stored = [json.loads(f.read_text())["rows"] for f in (tmp_path / "out" / POINTS_DIR).glob("*.json")]
+    assert max(len(rows) for rows in stored) > 1  # batching happened
+    assert sorted(r["index"] for rows in stored for r in rows) == list(range(40))  # each point once
+
+
+def test_bad_worker_counts_are_refused(tmp_path: Path) -> None:
+    for workers in (0, -1, True, 1.5):
+        with pytest.raises(mccd.InvalidInputError, match="workers must be an integer >= 1"):
+            run_sweep(tiny(tmp_path), tmp_path / "out", workers=workers, progress=False)
 
 
 def _slow_sweep(tmp_path: Path, points: int) -> Path:
@@ -217,7 +339,7 @@ stop_after = "plan"
 
 
 def test_resume_after_killing_the_sweep_runs_only_the_missing_points(tmp_path: Path) -> None:
-    path, out, total = _slow_sweep(tmp_path, 8), tmp_path / "out", 8
+    path, out, total = _slow_sweep(tmp_path, 12), tmp_path / "out", 12
     process = subprocess.Popen(
         [sys.executable, "-m", "mccd", "sweep", str(path), "--out", str(out), "--workers", "1", "--no-progress"],
         stdout=subprocess.DEVNULL,
@@ -251,8 +373,13 @@ def dask_cluster(tmp_path: Path):
     ]  # fmt: skip
     try:
         deadline = time.monotonic() + 60
-        while not scheduler_file.exists() and time.monotonic() < deadline:
-            time.sleep(0.05)
+        address = None
+        while address is None and time.monotonic() < deadline:  # the file may be half-written at first
+            try:
+                address = json.loads(scheduler_file.read_text())["address"]
+            except (OSError, ValueError, KeyError):
+                time.sleep(0.05)
+        assert address is not None, "the scheduler did not start"
         for _ in range(2):
             processes.append(
                 subprocess.Popen(
@@ -262,7 +389,6 @@ def dask_cluster(tmp_path: Path):
                     stderr=subprocess.DEVNULL,
                 )
             )  # fmt: skip
-        address = json.loads(scheduler_file.read_text())["address"]
         from distributed import Client
 
         with Client(address, timeout="30s") as client:

@@ -10,10 +10,11 @@ fewer idle cores at the end. One job needs no cluster: the runs go one after the
 from __future__ import annotations
 
 import tempfile
+import uuid
 from collections.abc import Callable, Sequence
 from pathlib import Path
 
-from mccd.bench.fresh_process import run_in_fresh_process, usable_cores
+from mccd.bench.fresh_process import error_record, run_in_fresh_process, usable_cores
 from mccd.bench.runs import RunRecord, RunSpec
 
 __all__ = ["execute_runs"]
@@ -63,12 +64,20 @@ def _on_dask(order: list[RunSpec], cores: list[int | None], scratch: str, done: 
     from mccd.sweep.cluster import dask_client
 
     with dask_client(None, len(cores), None) as (client, _):
+        token = uuid.uuid4().hex[:8]  # keys of its own: another benchmark may share a scheduler
         futures = [
-            client.submit(_run_on_own_core, spec, cores, scratch, key=f"mccd-bench-run-{spec.run_id}", priority=-i)
+            client.submit(
+                _run_on_own_core, spec, cores, scratch, key=f"mccd-bench-run-{token}-{spec.run_id}", priority=-i
+            )
             for i, spec in enumerate(order)
         ]
+        by_key = {f.key: spec for f, spec in zip(futures, order, strict=True)}
         try:
             for future in as_completed(futures):
-                done(future.result())
+                try:
+                    record = future.result()
+                except Exception as exc:  # the Dask worker itself died (KilledWorker) or the task never ran
+                    record = error_record(by_key[future.key], None, f"not run: {type(exc).__name__}: {exc}")
+                done(record)
         finally:  # Ctrl-C: the queued runs never start (running processes get the signal too)
             client.cancel([f for f in futures if not f.done()])

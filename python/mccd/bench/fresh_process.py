@@ -18,7 +18,7 @@ from mccd import _core
 from mccd._core import ErrorCode
 from mccd.bench.runs import RunRecord, RunSpec
 
-__all__ = ["WORKER_ENV", "run_in_fresh_process", "usable_cores", "worker_timeout_s"]
+__all__ = ["WORKER_ENV", "error_record", "run_in_fresh_process", "usable_cores", "worker_timeout_s"]
 
 #: Thread pools of numerical libraries off: every run is single-threaded (PRM*'s own second thread aside).
 WORKER_ENV = {"OMP_NUM_THREADS": "1", "OPENBLAS_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
@@ -47,7 +47,7 @@ def worker_timeout_s(spec: RunSpec) -> float:
     return 2.0 * spec.budget_s + 60.0
 
 
-def _error_record(spec: RunSpec, core: int | None, message: str) -> RunRecord:
+def error_record(spec: RunSpec, core: int | None, message: str) -> RunRecord:
     return RunRecord(spec=spec, status="error", error=message, core=core)
 
 
@@ -73,8 +73,8 @@ def run_in_fresh_process(spec: RunSpec, core: int | None, scratch: Path) -> RunR
             check=False,
         )
     except subprocess.TimeoutExpired:
-        return _error_record(spec, core, f"worker killed after {worker_timeout_s(spec):g} s")
+        return error_record(spec, core, f"worker killed after {worker_timeout_s(spec):g} s")
     if done.returncode != 0 or not record_path.exists():
         tail = " | ".join(done.stderr.strip().splitlines()[-3:])
-        return _error_record(spec, core, f"worker exited with code {done.returncode}: {tail}")
+        return error_record(spec, core, f"worker exited with code {done.returncode}: {tail}")
     return RunRecord.from_dict(json.loads(record_path.read_text(encoding="utf-8")))

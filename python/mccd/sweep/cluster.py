@@ -1,11 +1,13 @@
 """The Dask cluster that sweeps and benchmarks run on: a running scheduler, or a local cluster.
 
 The local cluster has one single-threaded worker process per usable core (or as many as asked),
-each with a memory limit that its nanny enforces (a worker that outgrows it is killed and
-restarted). It gives up on a task at the first death of its worker (``allowed-failures`` 0: the
-callers decide whether to retry) and hands each worker one task at a time (``worker-saturation``
-1: a task waiting on a worker that dies would count as killed too), and its workers do not run
-Dask's statistical profiler (it would take its samples from the points' cores). Dask sets the
+each with a memory limit (MiB) that its nanny enforces: a worker that outgrows it is killed and
+restarted. Nothing is spilled to disk and no worker pauses: a point's memory is its own, and a
+paused worker would only stall the sweep. It gives up on a task at the first death of its worker
+(``allowed-failures`` 0: the callers decide whether to retry; a task that was only waiting on that
+worker dies with it, which is why they retry). Tasks are handed to workers as they free up
+(``worker-saturation`` 1), and the workers do not run Dask's statistical profiler (it would take
+its samples from the points' cores). Dask sets the
 workers' BLAS and OpenMP thread pools to one thread (``distributed.nanny.pre-spawn-environ``).
 """
 
@@ -44,6 +46,9 @@ def dask_client(address: str | None, workers: int | None, memory_mb: float | Non
         # The workers' statistical profiler samples every 10 ms: with one worker per core that is
         # time taken from the points (about 15 % with tiny points on 2 cores).
         "distributed.worker.profile.enabled": False,
+        "distributed.worker.memory.target": False,
+        "distributed.worker.memory.spill": False,
+        "distributed.worker.memory.pause": False,
     }
     with (
         dask.config.set(settings),
@@ -51,7 +56,7 @@ def dask_client(address: str | None, workers: int | None, memory_mb: float | Non
             n_workers=n,
             threads_per_worker=1,
             processes=True,
-            memory_limit=0 if memory_mb is None else f"{memory_mb}MB",
+            memory_limit=0 if memory_mb is None else f"{memory_mb}MiB",  # the planner's unit
             dashboard_address=":0",  # no fixed port: another cluster may hold 8787
             scheduler_kwargs={"dashboard": False},
             worker_dashboard_address=None,

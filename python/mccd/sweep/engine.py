@@ -11,18 +11,21 @@ about `TASK_TARGET_S` by their median time (at most `MAX_BATCH`). Only a few tas
 in flight at a time, so a sweep of 100,000 points does not flood the scheduler, and the batch size
 follows the points' cost as the sweep goes.
 
-A point that raises gives an ``error`` row; a worker that dies (segfault, memory kill) makes Dask
-raise ``KilledWorker`` for its task. A batch that dies is split into one task per point; a single
-point is run once more (it may only have been waiting on that worker), and a point whose worker
-dies again is recorded as ``crashed``. The local cluster (`mccd.sweep.cluster`) gives up on a
-task at its first worker death, so the retry is ours; a remote scheduler uses its own settings. Rows are stored as they
-arrive (`mccd.sweep.results`); a rerun skips stored points.
+A point that raises gives an ``error`` row; a worker that dies (segfault, memory kill, the point's
+watchdog) makes Dask raise ``KilledWorker`` for its task. A batch that dies is split into one task
+per point; a single point is run once more (it may only have been waiting on that worker), and a
+point whose worker dies again while it runs alone is recorded as ``crashed``. The local cluster
+(`mccd.sweep.cluster`) gives up on a task at its first worker death, so the retries are ours; a
+remote scheduler uses its own settings. A task that did not run for a reason outside its points
+(cancelled, a lost connection) gives ``error`` rows that are not stored: a rerun runs them. Rows
+are stored as they arrive (`mccd.sweep.results`); a rerun skips stored points.
 """
 
 from __future__ import annotations
 
 import statistics
 import time
+import uuid
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -32,10 +35,10 @@ from typing import Any
 from mccd._core import ErrorCode, InvalidInputError
 from mccd.atomic_write import refuse_to_overwrite_inputs, write_text
 from mccd.sweep.cluster import dask_client
-from mccd.sweep.points import SweepBase, SweepPoint, build_points
+from mccd.sweep.points import SweepBase, SweepPoint, build_points, check_points
 from mccd.sweep.results import stored_rows, write_rows, write_tables
-from mccd.sweep.run_point import PointTask, SweepStatus, run_points, warm_up
-from mccd.sweep.spec import SweepSpec, load_sweep
+from mccd.sweep.run_point import OK, PointTask, SweepStatus, run_points, warm_up
+from mccd.sweep.spec import PLANNER_MEMORY_SHARE, SweepSpec, load_sweep
 
 __all__ = ["MANIFEST", "SweepOutcome", "batch_size", "run_sweep"]
 
@@ -67,15 +70,19 @@ class SweepOutcome:
 
     @property
     def failed(self) -> int:
-        return sum(1 for r in self.rows if r.get("status") != "ok")
+        return sum(1 for r in self.rows if r.get("status") != OK)
 
 
-def _crashed_row(point: SweepPoint, message: str) -> dict[str, Any]:
+#: How long to wait for a remote scheduler's first worker (s).
+WORKER_WAIT_S = 120.0
+
+
+def _failure_row(point: SweepPoint, status: SweepStatus, message: str) -> dict[str, Any]:
     return {
         "point_id": point.point_id,
         "index": point.index,
         **point.values,
-        "status": SweepStatus.CRASHED.value,
+        "status": status.value,
         "message": message,
     }
 
@@ -93,33 +100,63 @@ def run_sweep(
 
     ``scheduler``: the address of a running Dask scheduler (``tcp://host:8786``); None starts a
     local cluster of ``workers`` single-threaded processes (default `local_workers`). Raises the
-    sweep file's SweepError (every problem listed) before anything runs.
+    sweep file's SweepError (every problem listed) before anything runs, and InvalidInputError for
+    a bad ``workers``, ``out``, or a scheduler without workers.
     """
     started = time.perf_counter()
+    if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
+        raise InvalidInputError(
+            f"workers must be an integer >= 1, got {workers!r}", ErrorCode.OUT_OF_RANGE, field="workers"
+        )
     path = Path(sweep)
     spec = load_sweep(path)
     base = SweepBase.of(spec, path)
     points = build_points(spec, base)
-    out = Path(out)
+    check_points(base, points, path)
+    out = Path(out).resolve()  # the run directories' path must mean the same in every worker
     _check_out(out, [path, Path(base.source) if spec.base.scenario is not None else None])
     out.mkdir(parents=True, exist_ok=True)
     write_text(out / MANIFEST, _manifest(spec, base, points))
     stored = stored_rows(out)
-    todo = [p for p in points if p.point_id not in stored]
-    rows = {p.point_id: stored[p.point_id] for p in points if p.point_id in stored}
+    # A stored row keeps its results; its position and values are this sweep's (an edited axis list
+    # moves points).
+    rows = {p.point_id: {**stored[p.point_id], "index": p.index, **p.values} for p in points if p.point_id in stored}
+    todo = [p for p in points if p.point_id not in rows]
     outcome = SweepOutcome(spec=spec, out=out, rows=[], skipped=len(rows))
     axes = spec.axis_names()
     if todo:
-        tasks = [PointTask(base, p, spec.run.stop_after, spec.run.time_limit_s, str(out / "runs")) for p in todo]
-        with dask_client(scheduler, workers, spec.run.max_memory_mb) as (client, label):
+        memory = spec.run.max_memory_mb
+        tasks = [
+            PointTask(
+                base,
+                p,
+                spec.run.stop_after,
+                spec.run.time_limit_s,
+                str(out / "runs"),
+                planner_memory_mb=PLANNER_MEMORY_SHARE * memory,
+                timeout_s=spec.run.point_timeout_s,
+            )
+            for p in todo
+        ]
+        with dask_client(scheduler, workers, memory) as (client, label):
+            try:
+                client.wait_for_workers(1, timeout=WORKER_WAIT_S)
+            except TimeoutError:
+                raise InvalidInputError(
+                    f"the Dask scheduler at {scheduler} has no worker after {WORKER_WAIT_S:g} s; start workers "
+                    "(dask worker ADDRESS --nthreads 1) or check the address",
+                    ErrorCode.INVALID_ARGUMENT,
+                    field="scheduler",
+                ) from None
             client.run(warm_up)  # every worker imports the pipeline now, not during its first point
-            outcome.workers = len(client.scheduler_info()["workers"])
+            outcome.workers = len(client.nthreads())
             outcome.scheduler = label
             outcome.timings["startup_s"] = time.perf_counter() - started
             executing = tables_at = time.perf_counter()
-            batches = _execute(client, tasks, progress, initial=len(rows), total=len(points), workers=outcome.workers)
+            failed = sum(1 for r in rows.values() if r.get("status") != OK)
+            batches = _execute(client, tasks, progress, initial=len(rows), total=len(points), failed=failed)
             for batch in batches:
-                write_rows(out, batch)
+                write_rows(out, [r for r in batch if not r.pop(TRANSIENT, False)])
                 for row in batch:
                     rows[row["point_id"]] = row
                     outcome.ran += 1
@@ -176,28 +213,31 @@ def batch_size(durations: list[float]) -> int:
     return max(1, min(MAX_BATCH, int(TASK_TARGET_S / max(per_point, 1e-4))))
 
 
-def _execute(client: Any, tasks: list[PointTask], progress: bool, *, initial: int, total: int, workers: int) -> Any:
+#: Marks a row that says the point did not run for a reason outside it (a cancelled task, a lost
+#: connection): shown in this run's tables but not stored, so that a rerun runs the point.
+TRANSIENT = "_transient"
+
+
+def _execute(client: Any, tasks: list[PointTask], progress: bool, *, initial: int, total: int, failed: int) -> Any:
     """Yields each finished task's rows (a crashed or unrunnable point's too)."""
     from distributed import as_completed
     from distributed.scheduler import KilledWorker
     from tqdm import tqdm
 
     queue = deque(tasks)
-    in_flight: dict[str, tuple[list[PointTask], int]] = {}  # task key -> (batch, attempt)
+    in_flight: dict[str, tuple[Any, list[PointTask], int]] = {}  # task key -> (future, batch, attempt)
     pending = as_completed()
     durations: list[float] = []
-    submitted: list[Any] = []
-    failed = 0
+    token = uuid.uuid4().hex[:8]  # two sweeps of the same points on one scheduler must not share tasks
 
     def submit(batch: list[PointTask], attempt: int) -> None:
-        key = f"mccd-points-{batch[0].point.point_id}-{len(batch)}-{attempt}"
+        key = f"mccd-points-{token}-{batch[0].point.point_id}-{len(batch)}-{attempt}"
         future = client.submit(run_points, batch, key=key, pure=False)
-        submitted.append(future)
-        in_flight[future.key] = (batch, attempt)
+        in_flight[future.key] = (future, batch, attempt)
         pending.add(future)
 
     def refill() -> None:
-        slots = IN_FLIGHT_PER_WORKER * max(workers, 1)
+        slots = IN_FLIGHT_PER_WORKER * max(sum(client.nthreads().values()), 1)  # workers may come and go
         while queue and len(in_flight) < slots:
             # Near the end, smaller batches: no worker idles while another runs a long last batch.
             n = min(batch_size(durations), -(-len(queue) // slots))
@@ -207,29 +247,35 @@ def _execute(client: Any, tasks: list[PointTask], progress: bool, *, initial: in
     with tqdm(total=total, initial=initial, disable=not progress, unit="point", dynamic_ncols=True) as bar:
         try:
             for future in pending:
-                batch, attempt = in_flight.pop(future.key)
+                _, batch, attempt = in_flight.pop(future.key)
                 try:
                     rows = future.result()
                 except KilledWorker:
                     if len(batch) > 1:  # find the culprit: every point of the batch on its own
                         for task in batch:
                             submit([task], attempt)
-                    elif attempt < CRASH_RETRIES:
-                        submit(batch, attempt + 1)
-                    else:
-                        message = f"its worker process died on it {attempt + 1} times (a crash or the memory limit)"
-                        rows = [_crashed_row(batch[0].point, message)]
-                    if len(batch) > 1 or attempt < CRASH_RETRIES:
                         continue
-                except Exception as exc:  # the batch could not run at all (e.g. not picklable)
-                    rows = [_crashed_row(t.point, f"{type(exc).__name__}: {exc}") for t in batch]
+                    if attempt < CRASH_RETRIES:  # it may only have been waiting on that worker
+                        submit(batch, attempt + 1)
+                        continue
+                    message = (
+                        f"its worker process died while running it alone, {attempt + 1} times (a crash, the "
+                        "memory limit or point_timeout_s)"
+                    )
+                    rows = [_failure_row(batch[0].point, SweepStatus.CRASHED, message)]
+                except Exception as exc:  # the task did not run: cancelled, connection lost, not picklable
+                    rows = [
+                        _failure_row(t.point, SweepStatus.ERROR, f"not run: {type(exc).__name__}: {exc}") for t in batch
+                    ]
                     for row in rows:
-                        row["status"] = SweepStatus.ERROR.value
+                        row[TRANSIENT] = True
+                finally:
+                    future.release()  # its result is no longer needed on the worker
                 refill()
                 durations += [float(r["wall_s"]) for r in rows if r.get("wall_s") is not None]
-                failed += sum(1 for r in rows if r.get("status") != "ok")
+                failed += sum(1 for r in rows if r.get("status") != OK)
                 bar.update(len(rows))
                 bar.set_postfix_str(f"failed {failed}, remaining {total - bar.n}", refresh=False)
                 yield rows
         finally:
-            client.cancel([f for f in submitted if not f.done()])
+            client.cancel([f for f, _, _ in in_flight.values()])

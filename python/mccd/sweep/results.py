@@ -19,7 +19,16 @@ from typing import Any
 
 from mccd.atomic_write import atomic_binary, write_text
 
-__all__ = ["POINTS_DIR", "RESULTS_CSV", "RESULTS_PARQUET", "ROW_COLUMNS", "stored_rows", "write_rows", "write_tables"]
+__all__ = [
+    "POINTS_DIR",
+    "RESULTS_CSV",
+    "RESULTS_PARQUET",
+    "ROW_COLUMNS",
+    "axis_cell",
+    "stored_rows",
+    "write_rows",
+    "write_tables",
+]
 
 POINTS_DIR = "points"
 RESULTS_PARQUET = "results.parquet"
@@ -80,10 +89,20 @@ def stored_rows(out: Path) -> dict[str, dict[str, Any]]:
     return rows
 
 
+def axis_cell(value: Any) -> Any:
+    """An axis value as a table cell: a list (``generate.size``) as its JSON text, the rest as is."""
+    return json.dumps(value) if isinstance(value, list) else value
+
+
 def table_rows(rows: Sequence[dict[str, Any]], axes: Sequence[str]) -> list[dict[str, Any]]:
     """``rows`` with every column present, in table order (id, index, axes, `ROW_COLUMNS`)."""
-    columns = ["point_id", "index", *axes, *ROW_COLUMNS]
-    return [{c: row.get(c) for c in columns} for row in sorted(rows, key=lambda r: int(r["index"]))]
+    ordered = sorted(rows, key=lambda r: int(r["index"]))
+    return [
+        {"point_id": r.get("point_id"), "index": r.get("index")}
+        | {a: axis_cell(r.get(a)) for a in axes}
+        | {c: r.get(c) for c in ROW_COLUMNS}
+        for r in ordered
+    ]
 
 
 def write_tables(out: Path, rows: Sequence[dict[str, Any]], axes: Sequence[str]) -> None:

@@ -8,6 +8,7 @@ records that point as ``crashed``.
 
 from __future__ import annotations
 
+import faulthandler
 import os
 import platform
 import signal
@@ -21,9 +22,12 @@ from typing import Any
 from mccd import _core
 from mccd.run_dir import RunStatus
 from mccd.sweep.points import SweepBase, SweepPoint, point_scenario
-from mccd.sweep.spec import RUN_OPTIONS, Stage
+from mccd.sweep.spec import RUN_OPTIONS, SCENARIO_TWINS, Stage
 
-__all__ = ["CRASH_HOOK_ENV", "PointTask", "SweepStatus", "run_point", "run_points", "warm_up"]
+#: The scenario axis that sets the planner's time limit.
+TIME_LIMIT_FIELD = SCENARIO_TWINS["time_limit"]
+
+__all__ = ["CRASH_HOOK_ENV", "OK", "PointTask", "SweepStatus", "run_point", "run_points", "warm_up"]
 
 #: Test hook: a worker whose environment sets this to a point's index dies of SIGSEGV on that point.
 CRASH_HOOK_ENV = "MCCD_SWEEP_CRASH_ON_POINT"
@@ -37,6 +41,10 @@ class SweepStatus(StrEnum):
     CRASHED = "crashed"  # the worker process died on it (segfault, memory kill)
 
 
+#: A point that ran to the end and passed (the pipeline's own OK).
+OK = RunStatus.OK.value
+
+
 @dataclass(frozen=True)
 class PointTask:
     """What a worker needs to run one point (pickled to it)."""
@@ -44,8 +52,10 @@ class PointTask:
     base: SweepBase
     point: SweepPoint
     stage: Stage
-    time_limit_s: float | None
-    runs_dir: str  # audit stage: the point's run files go to runs_dir/<point id>/
+    time_limit_s: float | None  # [run] time_limit_s: applies unless an axis sets the time limit
+    runs_dir: str  # audit stage: the point's run files go to runs_dir/<point id>/ (an absolute path)
+    planner_memory_mb: float | None = None  # the cap on the planner's max_memory_mb
+    timeout_s: float | None = None  # wall time after which the worker process ends itself
 
 
 def warm_up() -> None:
@@ -61,11 +71,11 @@ def run_point(task: PointTask) -> dict[str, Any]:
         os.kill(os.getpid(), signal.SIGSEGV)  # dies as a crashing extension would
     row: dict[str, Any] = {"point_id": task.point.point_id, "index": task.point.index, **task.point.values, **_host()}
     try:
-        scenario = point_scenario(task.base, task.point)
+        scenario = point_scenario(task.base, task.point, planner_memory_mb=task.planner_memory_mb)
         row.update(clusters=len(scenario.clusters), nfz=len(scenario.spec.nfz))
         options = {RUN_OPTIONS[k]: v for k, v in task.point.run_options().items()}
-        if task.time_limit_s is not None:
-            options.setdefault("time_limit", task.time_limit_s)
+        if task.time_limit_s is not None and not set(task.point.values) & {"time_limit", TIME_LIMIT_FIELD}:
+            options["time_limit"] = task.time_limit_s
         if task.stage == Stage.PLAN:
             _plan_only(scenario, options, row)
         else:
@@ -81,8 +91,20 @@ def run_point(task: PointTask) -> dict[str, Any]:
 
 
 def run_points(tasks: list[PointTask]) -> list[dict[str, Any]]:
-    """The rows of a batch of points, run one after the other (one Dask task: see `mccd.sweep.engine`)."""
-    return [run_point(task) for task in tasks]
+    """The rows of a batch of points, run one after the other (one Dask task: see `mccd.sweep.engine`).
+
+    Each point runs under a watchdog: past its ``timeout_s`` the process dumps its stacks to stderr
+    and exits, which Dask sees as a dead worker (the point's ``crashed`` row says so)."""
+    rows = []
+    for task in tasks:
+        if task.timeout_s is not None:
+            faulthandler.dump_traceback_later(task.timeout_s, exit=True)
+        try:
+            rows.append(run_point(task))
+        finally:
+            if task.timeout_s is not None:
+                faulthandler.cancel_dump_traceback_later()
+    return rows
 
 
 def _host() -> dict[str, Any]:
@@ -114,7 +136,7 @@ def _plan_only(scenario: Any, options: dict[str, Any], row: dict[str, Any]) -> N
     result = plan(scenario, progress=False, **options)
     _plan_fields(result, row)
     solved = str(result.status) == str(_core.PlanStatus.SOLVED)
-    row.update(status=RunStatus.OK.value if solved else str(result.status), message="")
+    row.update(status=OK if solved else str(result.status), message="")
 
 
 def _whole_pipeline(scenario: Any, options: dict[str, Any], out: Path, row: dict[str, Any]) -> None:

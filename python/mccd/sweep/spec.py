@@ -29,6 +29,7 @@ axis values per point); not both.
 from __future__ import annotations
 
 import itertools
+import json
 import tomllib
 import typing
 from enum import StrEnum
@@ -67,6 +68,17 @@ RUN_OPTIONS = {
 }
 SCENARIO_PREFIX = "scenario."
 GENERATE_PREFIX = "generate."
+#: Run options that a scenario field also sets: a sweep may vary one of each pair, not both.
+SCENARIO_TWINS = {
+    "moves": "scenario.planner.moves",
+    "time_limit": "scenario.planner.time_limit_s",
+    "suboptimality": "scenario.planner.suboptimality",
+}
+#: The smallest worker memory a sweep may ask for (MB): below it a worker cannot even import mccd.
+MIN_WORKER_MEMORY_MB = 256.0
+#: The share of a worker's memory a point's planner may use (its max_memory_mb is capped at it): the
+#: planner then stops with its memory_limit status, and its best plan, before the nanny kills the worker.
+PLANNER_MEMORY_SHARE = 0.6
 
 #: One value of an axis: a number, a string, a flag, or a list of numbers (e.g. ``generate.size``).
 AxisValue = bool | int | float | str | list[int | float]
@@ -97,6 +109,15 @@ class IntRange(_Strict):
     def values(self) -> list[int]:
         return list(range(self.start, self.stop, self.step))
 
+    def __len__(self) -> int:  # without building the list: a typo'd stop must not allocate billions
+        return len(range(self.start, self.stop, self.step))
+
+    @model_validator(mode="after")
+    def _not_empty(self) -> IntRange:
+        if len(self) == 0:
+            raise ValueError(f"the range from {self.start} to below {self.stop} by {self.step} holds no value")
+        return self
+
 
 AxisValues = Annotated[list[AxisValue], Field(min_length=1)] | IntRange
 
@@ -123,12 +144,20 @@ class RunSpec(_Strict):
         default=Stage.AUDIT, description="'plan': plan only; 'audit': plan, simulate and audit the flight."
     )
     time_limit_s: Annotated[float, Field(gt=0)] | None = Field(
-        default=None, description="Planner time limit of every point (s) unless an axis sets it; unset: the scenario's."
+        default=None,
+        description="Planner time limit of every point (s) unless a time_limit or scenario.planner.time_limit_s "
+        "axis sets it; unset: the scenario's.",
     )
-    max_memory_mb: Annotated[float, Field(gt=0)] = Field(
+    max_memory_mb: Annotated[float, Field(ge=MIN_WORKER_MEMORY_MB)] = Field(
         default=4096.0,
-        description="Memory of each worker process (MB): a point that grows past it kills its worker and is "
-        "recorded as 'crashed'.",
+        description="Memory of each local worker process (MiB): its nanny kills a worker that grows past it, and "
+        f"the point is recorded as 'crashed'. Each point's planner gets at most {PLANNER_MEMORY_SHARE:g} of it, so "
+        "that it ends with its own memory_limit status first.",
+    )
+    point_timeout_s: Annotated[float, Field(gt=0)] = Field(
+        default=3600.0,
+        description="Wall-time limit of one point, every stage included (s): a worker still on a point after it "
+        "is ended, and the point is recorded as 'crashed'.",
     )
 
 
@@ -150,6 +179,23 @@ class SweepSpec(_Strict):
             raise ValueError("give either axes (their product is the set of points) or points, not both")
         if self.point_count() > MAX_POINTS:
             raise ValueError(f"the sweep has {self.point_count()} points, more than the {MAX_POINTS} allowed")
+        names = set(self.axis_names())
+        for option, field in SCENARIO_TWINS.items():
+            if option in names and field in names:
+                raise ValueError(f"axes '{option}' and '{field}' set the same thing: keep one")
+        for name in names:
+            kinds = {_value_kind(p[name]) for p in self.point_values() if name in p}
+            if len(kinds) > 1:
+                raise ValueError(f"axis '{name}' mixes value types ({', '.join(sorted(kinds))}): give it one type")
+        seen: dict[str, int] = {}
+        for i, values in enumerate(self.point_values()):
+            key = json.dumps(values, sort_keys=True)
+            if key in seen:
+                raise ValueError(
+                    f"points {seen[key]} and {i} are the same ({key}); for repetitions, add a seed axis "
+                    "(scenario.seed, generate.seed)"
+                )
+            seen[key] = i
         return self
 
     def point_count(self) -> int:
@@ -157,7 +203,7 @@ class SweepSpec(_Strict):
             return len(self.points)
         count = 1
         for values in self.axes.values():
-            count *= len(values.values()) if isinstance(values, IntRange) else len(values)
+            count *= len(values)
         return count
 
     def axis_names(self) -> list[str]:
@@ -173,6 +219,15 @@ class SweepSpec(_Strict):
         names = list(self.axes)
         lists = [v.values() if isinstance(v, IntRange) else list(v) for v in self.axes.values()]
         return [dict(zip(names, combo, strict=True)) for combo in itertools.product(*lists)]
+
+
+def _value_kind(value: AxisValue) -> str:
+    """'number' (ints and floats alike), 'flag', 'text' or 'list'."""
+    if isinstance(value, bool):
+        return "flag"
+    if isinstance(value, int | float):
+        return "number"
+    return "text" if isinstance(value, str) else "list"
 
 
 def axis_kind(name: str) -> str:
@@ -260,6 +315,8 @@ def parse_sweep(text: str, source: str = "<string>") -> SweepSpec:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise _error(source, [Issue("", ErrorCode.TOML, f"not valid TOML: {exc}")]) from None
+    except RecursionError:  # a nesting bomb
+        raise _error(source, [Issue("", ErrorCode.TOML, "the file is nested too deeply to read")]) from None
     issues = _axis_issues(data)
     try:
         spec = SweepSpec.model_validate(data)

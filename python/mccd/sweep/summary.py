@@ -15,6 +15,8 @@ from typing import Any
 import numpy as np
 
 from mccd.atomic_write import atomic_binary, write_text
+from mccd.sweep.results import axis_cell
+from mccd.sweep.run_point import OK
 from mccd.sweep.spec import SweepSpec
 
 __all__ = ["METRICS", "SUMMARY_FILE", "axis_table", "write_summary"]
@@ -44,14 +46,14 @@ def _groups(rows: Sequence[dict[str, Any]], axis: str, others: Sequence[str]) ->
     """Series (values of ``others``) -> axis value -> rows."""
     series: dict[tuple[Any, ...], dict[Any, Rows]] = defaultdict(lambda: defaultdict(list))
     for row in rows:
-        series[tuple(row.get(o) for o in others)][row.get(axis)].append(row)
+        series[tuple(axis_cell(row.get(o)) for o in others)][axis_cell(row.get(axis))].append(row)
     return series
 
 
 def _stats(rows: list[dict[str, Any]], metric: str) -> tuple[float, float, float] | None:
     ok_only = METRICS[metric][1]
     values = np.array(
-        [r[metric] for r in rows if r.get(metric) is not None and (r.get("status") == "ok" or not ok_only)], float
+        [r[metric] for r in rows if r.get(metric) is not None and (r.get("status") == OK or not ok_only)], float
     )
     if values.size == 0:
         return None
@@ -60,7 +62,7 @@ def _stats(rows: list[dict[str, Any]], metric: str) -> tuple[float, float, float
 
 
 def _success(rows: list[dict[str, Any]]) -> float:
-    return sum(1 for r in rows if r.get("status") == "ok") / len(rows)
+    return sum(1 for r in rows if r.get("status") == OK) / len(rows)
 
 
 def _fmt(x: Any) -> str:
@@ -105,7 +107,7 @@ def write_summary(out: Path, spec: SweepSpec, rows: Sequence[dict[str, Any]]) ->
         "planner ran on (a time limit counts as its limit), cost and deviation over the successful points.",
         "",
     ]
-    failures = [r for r in rows if r.get("status") != "ok" and r.get("message")]
+    failures = [r for r in rows if r.get("status") != OK and r.get("message")]
     plotted = [a for a in axes if not _is_seed(a)]
     for axis in plotted:
         lines += [f"## Against {axis}", "", f"![{axis}]({PLOTS_DIR}/{_file_name(axis)})", ""]
