@@ -50,8 +50,9 @@ CRASH_RETRIES = 1
 #: Work per task that batching aims at (s), and the most points in one task.
 TASK_TARGET_S = 0.5
 MAX_BATCH = 64
-#: Tasks in flight per worker.
+#: Tasks in flight per worker thread, and how often the engine asks the scheduler for the threads (s).
 IN_FLIGHT_PER_WORKER = 2
+THREADS_REFRESH_S = 2.0
 
 
 @dataclass
@@ -236,8 +237,13 @@ def _execute(client: Any, tasks: list[PointTask], progress: bool, *, initial: in
         in_flight[future.key] = (future, batch, attempt)
         pending.add(future)
 
+    threads, asked_at = 1, -float("inf")
+
     def refill() -> None:
-        slots = IN_FLIGHT_PER_WORKER * max(sum(client.nthreads().values()), 1)  # workers may come and go
+        nonlocal threads, asked_at
+        if time.monotonic() - asked_at > THREADS_REFRESH_S:  # workers come and go; asking costs a round trip
+            threads, asked_at = max(sum(client.nthreads().values()), 1), time.monotonic()
+        slots = IN_FLIGHT_PER_WORKER * threads
         while queue and len(in_flight) < slots:
             # Near the end, smaller batches: no worker idles while another runs a long last batch.
             n = min(batch_size(durations), -(-len(queue) // slots))
