@@ -467,3 +467,14 @@ def test_batches_hold_about_half_a_second_of_points_by_their_median_time() -> No
     assert batch_size([0.01, 0.01, 100.0]) == round(TASK_TARGET_S / 0.01)  # the median, not the mean
     assert batch_size([2.0]) == 1
     assert batch_size([1e-7]) == MAX_BATCH
+
+
+@pytest.mark.parametrize("path", sorted((SCENARIOS / "sweeps").glob("*.toml")), ids=lambda p: p.stem)
+def test_the_shipped_studies_are_valid(path: Path) -> None:
+    from mccd.sweep.points import SweepBase, build_points, check_points
+
+    spec = load_sweep(path)
+    base = SweepBase.of(spec, path)
+    points = build_points(spec, base)
+    check_points(base, points, path)  # every point's values pass the schema and the generator's model
+    assert len(points) == spec.point_count() >= 80
