@@ -39,7 +39,6 @@ from typing import Annotated, Any
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, model_validator
 
 from mccd._core import ErrorCode
-from mccd.file_input import InputFileError, read_input
 from mccd.scenario_schema import Issue, ScenarioError, ScenarioSpec, schema_issues
 
 __all__ = [
@@ -53,8 +52,6 @@ __all__ = [
     "parse_sweep",
 ]
 
-#: The largest sweep file read (bytes).
-MAX_SWEEP_BYTES = 1 << 20
 #: The most points one sweep may have: a typo in a range must not queue a billion runs.
 MAX_POINTS = 100_000
 
@@ -183,12 +180,13 @@ class SweepSpec(_Strict):
         for option, field in SCENARIO_TWINS.items():
             if option in names and field in names:
                 raise ValueError(f"axes '{option}' and '{field}' set the same thing: keep one")
+        points = self.point_values()  # once: a product of 100,000 points is not built per check
         for name in names:
-            kinds = {_value_kind(p[name]) for p in self.point_values() if name in p}
+            kinds = {_value_kind(p[name]) for p in points if name in p}
             if len(kinds) > 1:
                 raise ValueError(f"axis '{name}' mixes value types ({', '.join(sorted(kinds))}): give it one type")
         seen: dict[str, int] = {}
-        for i, values in enumerate(self.point_values()):
+        for i, values in enumerate(points):
             key = json.dumps(values, sort_keys=True)
             if key in seen:
                 raise ValueError(
@@ -310,13 +308,29 @@ def _axis_issues(data: dict[str, Any]) -> list[Issue]:
 
 
 def parse_sweep(text: str, source: str = "<string>") -> SweepSpec:
-    """Validates a sweep file's TOML text; raises ScenarioError (an InvalidInputError) listing every problem."""
+    """Validates a sweep file's TOML text; raises SweepError (an InvalidInputError) listing every problem."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise _error(source, [Issue("", ErrorCode.TOML, f"not valid TOML: {exc}")]) from None
     except RecursionError:  # a nesting bomb
         raise _error(source, [Issue("", ErrorCode.TOML, "the file is nested too deeply to read")]) from None
+    return _validate(data, source)
+
+
+def load_sweep(path: str | Path) -> SweepSpec:
+    """Reads the sweep file at ``path`` as the scenario loader reads a scenario file (`read_scenario_data`:
+    size limit, UTF-8, TOML) and validates it; raises SweepError listing every problem."""
+    from mccd.scenario import read_scenario_data
+
+    try:
+        data = read_scenario_data(path)
+    except ScenarioError as exc:
+        raise _error(exc.source, exc.issues) from None
+    return _validate(data, str(path))
+
+
+def _validate(data: dict[str, Any], source: str) -> SweepSpec:
     issues = _axis_issues(data)
     try:
         spec = SweepSpec.model_validate(data)
@@ -325,17 +339,3 @@ def parse_sweep(text: str, source: str = "<string>") -> SweepSpec:
     if issues:
         raise _error(source, issues)
     return spec
-
-
-def load_sweep(path: str | Path) -> SweepSpec:
-    """Reads and validates the sweep file at ``path`` (see `parse_sweep`)."""
-    source = str(path)
-    try:
-        raw = read_input(path, limit=MAX_SWEEP_BYTES, source=source)
-    except InputFileError as exc:
-        raise _error(source, [Issue("", exc.code, exc.reason)]) from None
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise _error(source, [Issue("", ErrorCode.TOML, f"not UTF-8 text: {exc}")]) from None
-    return parse_sweep(text, source)
