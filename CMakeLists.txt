@@ -20,6 +20,14 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+# Header-only Boost (Multiprecision, the front end of GMP below): exact arithmetic for the certifier (libboost-dev).
+find_package(Boost 1.71 REQUIRED CONFIG)
+# GMP (Debian libgmp-dev): the integers and rationals behind Boost.Multiprecision's mpz_int and mpq_rational.
+find_path(MCCD_GMP_INCLUDE_DIR gmp.h)
+find_library(MCCD_GMP_LIBRARY gmp)
+if(NOT MCCD_GMP_INCLUDE_DIR OR NOT MCCD_GMP_LIBRARY)
+  message(FATAL_ERROR "mccd: GMP not found (install libgmp-dev)")
+endif()
 
 # ccache, where installed, serves the objects that compile the same in several builds: make test builds the
 # library for the wheel, for the C++ tests and without OMPL (cpp/CMakeLists.txt keeps OMPL to its own sources).

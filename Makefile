@@ -2,7 +2,7 @@
 SHELL := /bin/bash
 VENV ?= .venv
 PY := $(VENV)/bin/python
-APT_PACKAGES := libeigen3-dev libompl-dev doctest-dev ccache \
+APT_PACKAGES := libeigen3-dev libompl-dev doctest-dev ccache libboost-dev libgmp-dev \
                 libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
 SCENARIO ?= scenarios/paper_case2.toml
 JOBS ?= 2

@@ -3,7 +3,10 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <cstdint>
+#include <map>
 #include <optional>
+#include <string>
 
 #include "conversions.hpp"
 #include "mccd/safety/step_checker.hpp"
@@ -15,7 +18,19 @@ using py_conv::Array;
 
 void bind_safety(py::module_& m) {
   m.attr("CERTIFIER_MAX_COORDINATE") = kCertifierMaxCoordinate;
-  m.attr("LAMBDA_RELATIVE_TOLERANCE") = kLambdaRelativeTolerance;
+  m.def(
+      "decision_stage_counts",
+      []() {
+        const DecisionStageCounts c = decision_stage_counts();
+        return std::map<std::string, std::uint64_t>{
+            {"filter", c.filter}, {"tracked", c.tracked}, {"exact_ends", c.exact_ends}, {"exact_roots", c.exact_roots}};
+      },
+      "How many deformation verdicts each stage of the filtered predicate gave while counting was on "
+      "(set_decision_stage_counting): filter, tracked, exact_ends, exact_roots (docs/safety.md#exact-decisions). "
+      "Process-wide.");
+  m.def("set_decision_stage_counting", &set_decision_stage_counting, py::arg("on"),
+        "Turns the deformation predicate's stage counters on or off (off by default; the counts are kept).");
+  m.def("reset_decision_stage_counts", &reset_decision_stage_counts, "Sets every stage count to 0.");
   py_enum::bind<CheckMode>(
       m, "CheckMode",
       "How the certifier decides: 'certified' (docs/safety.md) or 'paper' (the paper's vertex-only "

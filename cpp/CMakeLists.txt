@@ -2,6 +2,8 @@ add_library(mccd_core STATIC
   src/core/errors.cpp
   src/geometry/convex_polygon.cpp
   src/geometry/distance.cpp
+  src/geometry/dyadic.cpp
+  src/geometry/exact_polynomial.cpp
   src/geometry/moving_segment.cpp
   src/geometry/polynomial.cpp
   src/deformation/affine_map.cpp
@@ -9,6 +11,7 @@ add_library(mccd_core STATIC
   src/deformation/margins.cpp
   src/layout/lattice_layout.cpp
   src/safety/safety_problem.cpp
+  src/safety/deformation_bound.cpp
   src/safety/step_checker.cpp
   src/safety/certified_minimum.cpp
   src/planning/exhaustive_search.cpp
@@ -44,6 +47,14 @@ add_library(mccd_core STATIC
 add_library(mccd::core ALIAS mccd_core)
 target_include_directories(mccd_core PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/include)
 target_link_libraries(mccd_core PUBLIC Eigen3::Eigen PRIVATE mccd_warnings)
+# GMP through Boost.Multiprecision's header-only front end: the exact stages of the certifier's
+# filtered predicates (docs/safety.md#exact-decisions). Boost's directory is added only where it is not
+# the compiler's own (-isystem /usr/include breaks libstdc++'s #include_next).
+if(NOT Boost_INCLUDE_DIRS IN_LIST CMAKE_CXX_IMPLICIT_INCLUDE_DIRECTORIES)
+  target_include_directories(mccd_core SYSTEM PRIVATE ${Boost_INCLUDE_DIRS})
+endif()
+target_include_directories(mccd_core SYSTEM PRIVATE ${MCCD_GMP_INCLUDE_DIR})
+target_link_libraries(mccd_core PRIVATE ${MCCD_GMP_LIBRARY})
 # The build report is the one source that sees the version and whether OMPL is in.
 set_property(SOURCE src/core/build_info.cpp APPEND PROPERTY COMPILE_DEFINITIONS MCCD_VERSION="${PROJECT_VERSION}")
 if(MCCD_HAVE_OMPL)

@@ -9,7 +9,7 @@ import enum
 import numpy
 import numpy.typing
 import typing
-__all__: list[str] = ['Airspace', 'CERTIFIER_MAX_COORDINATE', 'CheckMode', 'ClusterLayout', 'ClusterMargins', 'ClusterSafety', 'CommunicationWeights', 'ConditionKind', 'ConditionResult', 'ControllerGains', 'ConvexPolygon', 'CostKind', 'DEGENERATE_TRIANGLE_TOLERANCE', 'DesiredTrajectory', 'Diagnosis', 'DiagnosisReason', 'ErrorCode', 'GRAVITY', 'Grid', 'HAVE_OMPL', 'HeuristicKind', 'INPUT_NAMES', 'InvalidInputError', 'LAMBDA_RELATIVE_TOLERANCE', 'MOVE_COUNTS', 'MccdError', 'NotAvailableError', 'NumericalError', 'OMPL_VERSION', 'OmplPlanner', 'OmplSampler', 'OmplSettings', 'PlanLowerBounds', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerSettings', 'QUINTIC_COEFFICIENTS', 'STATE_NAMES', 'SafetyProblem', 'SimResult', 'SimSettings', 'SimSetup', 'StepCertificate', 'StepChecker', 'Theorem3Result', 'acceleration', 'affine_map', 'barycentric', 'communication_weights', 'compute_margins', 'control_inputs', 'convex_polygon_distance', 'degenerate_triangles', 'delta_from_lambda_min', 'feedback_inputs', 'feedback_linearisation_MN', 'hover_state', 'is_anytime', 'is_degenerate_triangle', 'jerk', 'lambda_min_from_delta', 'lattice_follower_count', 'lattice_layout', 'min_follower_edge_distance', 'min_pairwise_distance', 'moving_segment_clears_origin', 'path_cost', 'plan_astar', 'plan_exhaustive', 'plan_independent_groups', 'plan_lower_bounds', 'plan_ompl', 'point_polygon_distance', 'polar_decomposition', 'quadcopter_rhs', 'quintic', 'sample_ompl_states', 'simplify_path_ompl', 'simulate', 'singular_values', 'theorem3', 'theorem3_roots', 'thrust_axis']
+__all__: list[str] = ['Airspace', 'CERTIFIER_MAX_COORDINATE', 'CheckMode', 'ClusterLayout', 'ClusterMargins', 'ClusterSafety', 'CommunicationWeights', 'ConditionKind', 'ConditionResult', 'ControllerGains', 'ConvexPolygon', 'CostKind', 'DEGENERATE_TRIANGLE_TOLERANCE', 'DesiredTrajectory', 'Diagnosis', 'DiagnosisReason', 'ErrorCode', 'GRAVITY', 'Grid', 'HAVE_OMPL', 'HeuristicKind', 'INPUT_NAMES', 'InvalidInputError', 'MOVE_COUNTS', 'MccdError', 'NotAvailableError', 'NumericalError', 'OMPL_VERSION', 'OmplPlanner', 'OmplSampler', 'OmplSettings', 'PlanLowerBounds', 'PlanResult', 'PlanStats', 'PlanStatus', 'PlannerSettings', 'QUINTIC_COEFFICIENTS', 'STATE_NAMES', 'SafetyProblem', 'SimResult', 'SimSettings', 'SimSetup', 'StepCertificate', 'StepChecker', 'Theorem3Result', 'acceleration', 'affine_map', 'barycentric', 'communication_weights', 'compute_margins', 'control_inputs', 'convex_polygon_distance', 'decision_stage_counts', 'degenerate_triangles', 'delta_from_lambda_min', 'feedback_inputs', 'feedback_linearisation_MN', 'hover_state', 'is_anytime', 'is_degenerate_triangle', 'jerk', 'lambda_min_from_delta', 'lattice_follower_count', 'lattice_layout', 'min_follower_edge_distance', 'min_pairwise_distance', 'moving_segment_clears_origin', 'path_cost', 'plan_astar', 'plan_exhaustive', 'plan_independent_groups', 'plan_lower_bounds', 'plan_ompl', 'point_polygon_distance', 'polar_decomposition', 'quadcopter_rhs', 'quintic', 'reset_decision_stage_counts', 'sample_ompl_states', 'set_decision_stage_counting', 'simplify_path_ompl', 'simulate', 'singular_values', 'theorem3', 'theorem3_roots', 'thrust_axis']
 class ErrorCode(enum.StrEnum):
     """
     What rule an input broke, or what went wrong: the code of every mccd exception.
@@ -1263,6 +1263,10 @@ def convex_polygon_distance(a: typing.Annotated[numpy.typing.ArrayLike, numpy.fl
     """
     Distance between two closed convex polygons given as (k, 2) arrays (0 when they overlap).
     """
+def decision_stage_counts() -> dict[str, int]:
+    """
+    How many deformation verdicts each stage of the filtered predicate gave while counting was on (set_decision_stage_counting): filter, tracked, exact_ends, exact_roots (docs/safety.md#exact-decisions). Process-wide.
+    """
 def degenerate_triangles(triangles: typing.Annotated[numpy.typing.ArrayLike, numpy.float64]) -> numpy.typing.NDArray[numpy.bool]:
     """
     is_degenerate_triangle of each of (T, 3, 2) finite triangles, as a (T,) bool array; InvalidInputError for a coordinate that is not finite.
@@ -1359,9 +1363,17 @@ def quintic(tau: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], durati
     """
     beta(s) = 10 s^3 - 15 s^4 + 6 s^5 with s = tau / duration and its time derivatives 1..4 (docs/simulation.md#timing-of-a-step): an array of shape tau.shape + (5,), last axis = derivative order. With duration = 1, tau is s. Raises InvalidInputError unless duration > 0 and tau is finite.
     """
+def reset_decision_stage_counts() -> None:
+    """
+    Sets every stage count to 0.
+    """
 def sample_ompl_states(checker: StepChecker, start: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], goal: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], sampler: str = ..., count: typing.SupportsInt | typing.SupportsIndex = 1000, seed: typing.SupportsInt | typing.SupportsIndex = 1) -> numpy.typing.NDArray[numpy.float64]:
     """
     (count, m, 3, 2) states drawn by the OMPL runs' state sampler ('deformation' or 'uniform') with this seed: what the planners see (repeatable in a fresh process, as a run). Raises NotAvailableError in a build without OMPL.
+    """
+def set_decision_stage_counting(on: bool) -> None:
+    """
+    Turns the deformation predicate's stage counters on or off (off by default; the counts are kept).
     """
 def simplify_path_ompl(checker: StepChecker, waypoints: typing.Annotated[numpy.typing.ArrayLike, numpy.float64], time_limit_s: typing.SupportsFloat | typing.SupportsIndex = 1.0, seed: typing.SupportsInt | typing.SupportsIndex = 1) -> numpy.typing.NDArray[numpy.float64]:
     """
@@ -1398,7 +1410,6 @@ DEGENERATE_TRIANGLE_TOLERANCE: float = 1e-09
 GRAVITY: float = 9.81
 HAVE_OMPL: bool
 INPUT_NAMES: tuple[str, ...] = ('u_T', 'u_phi', 'u_theta', 'u_psi')
-LAMBDA_RELATIVE_TOLERANCE: float = 1e-06
 MOVE_COUNTS: tuple[int, ...] = (8, 4)
 OMPL_VERSION: str
 QUINTIC_COEFFICIENTS: tuple[float, ...] = (0.0, 0.0, 0.0, 10.0, -15.0, 6.0)

@@ -64,7 +64,9 @@ class RefineSettings:
     trust_region: float = 0.1
     min_segments: int = 12  #: steps longer than cost / min_segments are split first
     margin: float = 1e-7  #: extra clearance, as a fraction of the airspace diagonal (solver tolerance)
-    lambda_slack: float = 5e-7  #: the programs ask lambda1 >= lambda_min (1 - this); the certifier's rule is 1e-6
+    #: the programs ask lambda1 >= lambda_min (1 + this), inside the certifier's exact lambda1 >= lambda_min, so
+    #: that the solver's tolerance does not put a step a hair outside it
+    lambda_slack: float = 5e-7
 
     def __post_init__(self) -> None:
         for name in ("max_iterations", "min_segments"):
@@ -271,7 +273,7 @@ class _Model:
         self.margin = settings.margin * diagonal
         self.reach = settings.trust_region * diagonal
         margins = scenario.margins
-        self.c = np.array([mg.lambda_min for mg in margins]) * (1 - settings.lambda_slack)
+        self.c = np.array([mg.lambda_min for mg in margins]) * (1 + settings.lambda_slack)
         self.clearance = np.array([mg.delta + c.eps for mg, c in zip(margins, scenario.clusters, strict=True)])
         # Q = D D0^-1 = sum_l p_l w_l^T: w (m, 3, 2) from each cluster's initial leading triangle.
         d0 = np.stack([c.start[1:] - c.start[0] for c in scenario.clusters], 0).transpose(0, 2, 1)

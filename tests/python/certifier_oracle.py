@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from fractions import Fraction as F
 
 import numpy as np
+import sympy
 
 import mccd
 
@@ -89,8 +90,8 @@ def _slacks(case: Case, beta, num):
     whose sign is the verdict. `num` converts a float input (Fraction for exact, float for the
     prefilter); the same code runs in both arithmetics."""
     m = case.frm.shape[0]
-    # The bound certified (docs/safety.md#deformation-bound), as the float the checker computes.
-    c = num(case.lambda_min * (1 - mccd.LAMBDA_RELATIVE_TOLERANCE))
+    # The bound certified (docs/safety.md#deformation-bound): lambda_min itself, exactly.
+    c = num(case.lambda_min)
     r_nfz, r_pair = num(DELTA + EPS), num(DELTA + DELTA + EPS + EPS)
     tris = []
     for j in range(m):
@@ -153,9 +154,9 @@ def margin_errors(case: Case, cert) -> list[MarginError]:
     """Every deformation, NFZ and cluster-pair margin of ``cert`` (a certificate of case.frm ->
     case.to) against the exact slack at its beta_at_min: the distance (exact squared, square root
     to 60 digits; 0 when the shapes touch or overlap) less the clearance, or the signed smallest
-    singular value of Q less the certified bound (c = lambda_min (1 - LAMBDA_RELATIVE_TOLERANCE))."""
+    singular value of Q less the bound (c = lambda_min)."""
     out = []
-    c = fr(case.lambda_min * (1 - mccd.LAMBDA_RELATIVE_TOLERANCE))  # the checker's float bound
+    c = fr(case.lambda_min)
     r_nfz, r_pair = fr(DELTA + EPS), fr(DELTA + DELTA + EPS + EPS)
     for cond in cert.conditions:
         kind = str(cond.kind)
@@ -217,6 +218,53 @@ def exact_violation(case: Case, grid: int = 2) -> tuple[bool, dict]:
             if v < 0 or (kind == "det" and v == 0):
                 return True, {"beta": beta, "kind": kind}
     return False, {}
+
+
+def _nonnegative_on_unit(poly: sympy.Poly) -> bool:
+    """p >= 0 on [0, 1], exactly. With p = c prod f_i^k_i (square-free factors), p has the sign of c
+    times the odd-multiplicity factors' product O away from roots; O is square-free, so it changes
+    sign at each of its roots: p >= 0 iff O has no root in the open interval and c O(1/2) > 0."""
+    if poly.is_zero:
+        return True
+    coeff, factors = poly.sqf_list()
+    odd = sympy.Poly(1, poly.gen, domain="QQ")
+    for f, k in factors:
+        if k % 2:
+            odd = odd * f
+    if odd.degree() > 0:
+        inside = odd.count_roots(0, 1) - (odd.eval(0) == 0) - (odd.eval(1) == 0)
+        if inside > 0:
+            return False
+    return coeff * odd.eval(sympy.Rational(1, 2)) > 0
+
+
+def exact_deformation_holds(initial, frm3, to3, lambda_min: float) -> bool:
+    """The deformation condition of one cluster over a whole step, exactly: for every beta in [0, 1],
+    lambda1(Q(beta)) >= lambda_min and det Q(beta) > 0. Independent of the C++ (which works with
+    D^T D - c^2 D0^T D0 and Sturm sequences): here Q = D D0^-1 with exact rationals, the conditions
+    s - 2 c^2 >= 0 and det^2 - c^2 s + c^4 >= 0 (s = |Q|_F^2), and sympy's exact square-free
+    factorisation and real-root counting for each polynomial in beta."""
+    beta = sympy.Symbol("beta")
+    q = lambda x: sympy.Rational(F(float(x)))  # noqa: E731 - every float is a rational
+    t0 = [(q(x), q(y)) for x, y in initial]
+    a, b = t0[1][0] - t0[0][0], t0[2][0] - t0[0][0]
+    cc, d = t0[1][1] - t0[0][1], t0[2][1] - t0[0][1]
+    det0 = a * d - b * cc
+    inv = ((d / det0, -b / det0), (-cc / det0, a / det0))
+    pts = [
+        ((1 - beta) * q(f[0]) + beta * q(t[0]), (1 - beta) * q(f[1]) + beta * q(t[1]))
+        for f, t in zip(frm3, to3, strict=True)
+    ]
+    dd = ((pts[1][0] - pts[0][0], pts[2][0] - pts[0][0]), (pts[1][1] - pts[0][1], pts[2][1] - pts[0][1]))
+    qm = [[sympy.expand(dd[r][0] * inv[0][k] + dd[r][1] * inv[1][k]) for k in range(2)] for r in range(2)]
+    det = sympy.expand(qm[0][0] * qm[1][1] - qm[0][1] * qm[1][0])
+    s_ = sympy.expand(sum(qm[r][k] ** 2 for r in range(2) for k in range(2)))
+    c = q(lambda_min)
+    if not det.subs(beta, 0) > 0:
+        return False
+    trace_gap = sympy.Poly(s_ - 2 * c * c, beta, domain="QQ")
+    quartic = sympy.Poly(sympy.expand(det * det - c * c * s_ + c**4), beta, domain="QQ")
+    return _nonnegative_on_unit(trace_gap) and _nonnegative_on_unit(quartic)
 
 
 def checker_for(case: Case) -> mccd.StepChecker:
@@ -382,16 +430,25 @@ class Tally:
     worst_margin_error: float = 0.0  # m (lambda for deformation), against the exact slack at beta_at_min
     worst_relative_margin_error: float = 0.0  # the same over the coordinate scale (1 + |largest coordinate|)
     worst_lower_excess: float = -math.inf  # max(margin_lower - exact): > 0 would be an unsound lower bound
+    deformation_checked: int = 0  # deformation verdicts compared with the exact truth over the whole step
+    deformation_wrong: int = 0  # ... that disagreed with it (either way: the verdict is exact)
 
 
 def run_suite(
-    n_cases: int, seed: int = 0, exact_every: int = 50, certify_every: int = 1, margin_every: int = 1
+    n_cases: int,
+    seed: int = 0,
+    exact_every: int = 50,
+    certify_every: int = 1,
+    margin_every: int = 1,
+    deformation_every: int = 0,
 ) -> dict[str, Tally]:
     """n_cases adversarial steps, both directions. The fast predicate runs on every step (symmetry,
     and the exact oracle on every step it says valid); the full certificate, whose margin search
     is ~1000x slower, on every certify_every-th step (symmetry and verdict/margin consistency).
     The oracle also runs on every exact_every-th step to count the violations planted, and the
-    certificate's margins are compared with the exact slacks on every margin_every-th certified step."""
+    certificate's margins are compared with the exact slacks on every margin_every-th certified step,
+    and (deformation_every > 0) every deformation verdict of every deformation_every-th certified
+    step with the exact truth over the whole step (exact_deformation_holds)."""
     rng = np.random.default_rng(seed)
     tallies: dict[str, Tally] = {g.__name__[4:]: Tally() for g in GENERATORS}
     for i in range(n_cases):
@@ -412,6 +469,13 @@ def run_suite(
             asymmetric = asymmetric or cert.valid != back.valid or (cert.valid and not fast)
             tally.undecided += any(not c.satisfied and not c.decided for c in cert.conditions)
             tally.inconsistent += bool(cert.inconsistency or back.inconsistency)
+            if deformation_every and i % (certify_every * deformation_every) == 0:
+                for cond in cert.conditions:
+                    if cond.kind == "deformation":
+                        j = cond.cluster
+                        truth = exact_deformation_holds(case.initial[j], case.frm[j], case.to[j], case.lambda_min)
+                        tally.deformation_checked += 1
+                        tally.deformation_wrong += cond.satisfied != truth
             if i % margin_every == 0:
                 for e in margin_errors(case, cert):
                     tally.margins_checked += 1

@@ -9,14 +9,22 @@ benchmarks/bench_certifier_adversarial.py prints the per-generator table.
 
 from __future__ import annotations
 
-from fractions import Fraction as F
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 import mccd
-from certifier_oracle import GENERATORS, SCALES, Case, checker_for, exact_violation, long_mode, run_suite
+from certifier_oracle import (
+    GENERATORS,
+    SCALES,
+    Case,
+    checker_for,
+    exact_deformation_holds,
+    exact_violation,
+    long_mode,
+    run_suite,
+)
 
 #: The margin a certificate reports is the slack at its beta_at_min evaluated in floats: it agrees with
 #: the exact slack there to rounding. Near a contact (a witness beta, where the shapes almost touch)
@@ -34,14 +42,21 @@ def _check(tallies):
         assert t.worst_relative_margin_error <= MARGIN_RELATIVE_ERROR, f"{name}: margin error {t}"
         # margin_lower is a proven lower bound: never above the exact slack.
         assert t.worst_lower_excess <= 0, f"{name}: margin_lower above the exact slack by {t.worst_lower_excess}"
+        # The deformation verdict is exact (issue 26): never wrong either way.
+        assert t.deformation_wrong == 0, (
+            f"{name}: {t.deformation_wrong} of {t.deformation_checked} deformation verdicts"
+        )
 
 
 @pytest.mark.parametrize("seed", [0, 1])
 def test_adversarial_suite(seed):
     # 2 x 5000 steps, each certified both ways; MCCD_LONG=1: 2 x 500,000.
     n = 500_000 if long_mode() else 5_000
-    tallies = run_suite(n, seed=seed, certify_every=1, margin_every=25 if long_mode() else 5)
+    tallies = run_suite(
+        n, seed=seed, certify_every=1, margin_every=25 if long_mode() else 5, deformation_every=50 if long_mode() else 5
+    )
     _check(tallies)
+    assert sum(t.deformation_checked for t in tallies.values()) > 100
     # The generators do produce both outcomes, so the test can fail.
     assert sum(t.violations for t in tallies.values()) > 20
     assert sum(t.valid for t in tallies.values()) > 100
@@ -155,30 +170,35 @@ def test_scenario_beyond_the_certifier_domain_is_refused(tmp_path):
         load_scenario(bad)
 
 
-def test_exact_threshold_is_decided_by_one_rule():
-    # Issue 12: with lambda_min = 1 the reference configuration itself and rigid translations were
-    # accepted or rejected by the luck of rounding; the relative tolerance decides them all.
+def test_rigid_motions_at_lambda_min_one_are_decided_exactly():
+    # Issue 12 accepted these by a relative tolerance (lambda1 >= lambda_min (1 - 1e-6)); issue 26
+    # decides them exactly. With lambda_min = 1 the reference configuration (Q = I) and exact
+    # translations are valid; a translation by a float offset rounds the edges, so it is valid exactly
+    # when exact arithmetic says so, which both outcomes show.
     rng = np.random.default_rng(5)
-    tol = mccd.LAMBDA_RELATIVE_TOLERANCE
-    assert 0 < tol <= 1e-6
-    accepted = 0
-    for _ in range(200):
-        # well-conditioned reference triangles (the rule's reach for ill-conditioned ones is limited
-        # by the rounding of D0^-1, see docs/safety.md)
+    outcomes = set()
+    for _ in range(120):
         theta, k = rng.uniform(0, 2 * np.pi), 10 ** rng.uniform(-1, 2)
         rot = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
         tri = k * np.array([[0.0, 0.0], [1.0, 0.0], [0.4, 0.9]]) @ rot.T + rng.uniform(-100, 100, 2)
-        case = Case("rigid", [tri], [], np.stack([tri]), np.stack([tri + rng.uniform(-50, 50, 2)]), [], 1.0)
+        moved = tri + rng.uniform(-50, 50, 2)
+        case = Case("rigid", [tri], [], np.stack([tri]), np.stack([moved]), [], 1.0)
         ch = checker_for(case)
         assert ch.is_valid_configuration(case.frm)
-        assert ch.is_valid_step(case.frm, case.to)
-        accepted += 1
-    assert accepted > 150
+        valid = ch.is_valid_step(case.frm, case.to)
+        assert valid == exact_deformation_holds(tri, tri, moved, 1.0)
+        outcomes.add(valid)
+        grid = np.round(tri * 8) / 8  # dyadic coordinates: the translation by 2.5 keeps every edge exactly
+        if mccd.is_degenerate_triangle(grid):
+            continue
+        exact_case = Case("rigid", [grid], [], np.stack([grid]), np.stack([grid + [2.5, -7.25]]), [], 1.0)
+        assert checker_for(exact_case).is_valid_step(exact_case.frm, exact_case.to)
+    assert outcomes == {True, False}
 
 
 # ---------------------------------------------------------------------------------------------
-# Exact thresholds (issue 12): one rule, lambda1 >= lambda_min (1 - 1e-6), decides every case at
-# the bound, instead of the rounding of the moment.
+# Exact thresholds (issue 26): lambda1 >= lambda_min itself, decided exactly by the filtered
+# predicate's exact stages (docs/safety.md#exact-decisions), whatever the rounding.
 
 _START = np.array([[10.0, 10.0], [40.0, 30.0], [10.0, 50.0]])  # paper_case1, cluster 1
 
@@ -205,41 +225,63 @@ def _grid_triangles_at_half():
     return p[exact].astype(float)
 
 
-def _violated_from_start(end, samples=100):
-    """The deformation bound (lambda_min = 1/2) fails at one of samples + 1 exact rational betas."""
-    case = Case("threshold", [_START], [], _START[None], end[None], [F(k, samples) for k in range(samples + 1)], 0.5)
-    return exact_violation(case, grid=1)[0]
-
-
 def test_configurations_exactly_at_the_bound_are_all_accepted():
-    # Before: 95 of the trial's 158 such grid triangles accepted, by the luck of rounding.
+    # Before issue 12: 95 of the trial's 158 such grid triangles accepted, by the luck of rounding.
     triangles = _grid_triangles_at_half()
     assert len(triangles) == 2696
     checker = _threshold_checker(0.5)
     assert all(checker.is_valid_configuration(t[None]) for t in triangles)
 
 
-def test_steps_to_the_bound_are_accepted_exactly_when_exact_arithmetic_finds_no_violation():
-    # Measured on all 2696: 770 accepted (none violated at 101 exact betas), 1926 rejected (all violated).
+def test_steps_to_the_bound_are_accepted_exactly_when_they_hold_exactly():
+    # The verdict on each step from the start to a triangle at the bound equals the exact truth over
+    # the whole step (sympy, certifier_oracle.exact_deformation_holds), and both outcomes occur.
     triangles = _grid_triangles_at_half()[::18]
     checker = _threshold_checker(0.5)
     verdicts = [checker.is_valid_step(_START[None], t[None]) for t in triangles]
     assert 20 < sum(verdicts) < len(triangles) - 20
     for triangle, valid in zip(triangles, verdicts, strict=True):
-        assert valid != _violated_from_start(triangle), triangle
+        assert valid == exact_deformation_holds(_START, _START, triangle, 0.5), triangle
 
 
-def test_rigid_motions_at_lambda_min_one_are_always_accepted():
-    # Before: the reference configuration rejected 713 of 1990 times, rigid translations accepted 597 of 1985.
+def test_the_exact_stages_decide_the_touches_and_are_counted():
+    # Grid steps onto the bound are exact touches: the float stages cannot decide them, the exact
+    # ones do (docs/safety.md#exact-decisions). The counts say which stage gave each verdict.
+    triangles = _grid_triangles_at_half()[::18]
+    checker = _threshold_checker(0.5)
+    mccd.reset_decision_stage_counts()
+    mccd.set_decision_stage_counting(True)
+    try:
+        for t in triangles:
+            checker.is_valid_step(_START[None], t[None])
+        far = _START * 1.5
+        checker.is_valid_step(_START[None], far[None])  # clearly valid: the filter
+    finally:
+        mccd.set_decision_stage_counting(False)
+    counts = mccd.decision_stage_counts()
+    assert sum(counts.values()) == len(triangles) + 1
+    assert counts["filter"] >= 1
+    assert counts["exact_ends"] + counts["exact_roots"] > len(triangles) // 2
+    mccd.reset_decision_stage_counts()
+    assert sum(mccd.decision_stage_counts().values()) == 0
+
+
+def test_rigid_motions_at_lambda_min_one_are_accepted_exactly_when_they_are_rigid():
+    # Issue 26: exact. The reference configuration and translations by grid offsets keep every edge
+    # exactly (valid); a float rotation rounds them, so it is valid exactly when its lambda1 >= 1.
     checker = _threshold_checker(1.0)
     rng = np.random.default_rng(0)
     centre = _START.mean(axis=0)
-    for _ in range(300):
+    outcomes = set()
+    for _ in range(150):
         theta = rng.uniform(-np.pi, np.pi)
         rotation = np.array([[np.cos(theta), -np.sin(theta)], [np.sin(theta), np.cos(theta)]])
-        rotated = (_START - centre) @ rotation.T + centre + rng.uniform(-20, 20, 2)
-        assert checker.is_valid_configuration(rotated[None])
-        assert checker.is_valid_step(_START[None], (_START + rng.uniform(-20, 20, 2))[None])
+        rotated = (_START - centre) @ rotation.T + centre
+        valid = checker.is_valid_configuration(rotated[None])
+        assert valid == exact_deformation_holds(_START, rotated, rotated, 1.0)
+        outcomes.add(valid)
+        assert checker.is_valid_step(_START[None], (_START + 10 * rng.integers(-2, 3, 2))[None])
+    assert outcomes == {True, False}
     assert checker.is_valid_configuration(_START[None])
 
 
@@ -260,5 +302,4 @@ def test_a_near_collapse_far_above_a_small_bound_is_decided(lambda_min):
     assert checker.is_valid_step(a, b) and checker.is_valid_step(b, a)
     deformation = next(c for c in checker.certify_step(a, b).conditions if c.kind == "deformation")
     assert deformation.satisfied and deformation.decided
-    bound = lambda_min * (1 - mccd.LAMBDA_RELATIVE_TOLERANCE)
-    assert deformation.margin == pytest.approx(np.cos(phi) - bound, rel=1e-3)
+    assert deformation.margin == pytest.approx(np.cos(phi) - lambda_min, rel=1e-3)

@@ -103,9 +103,7 @@ def test_random_steps_both_verdicts_and_margins_bracket_the_sampled_minimum():
             kind_min = min(x.margin for x in cert.conditions if x.kind == c.kind)
             if c.margin == kind_min:
                 # certified lower bound <= true minimum <= any sample; the found minimum is close.
-                # the deformation bound is certified as lambda1 >= lambda_min (1 - tolerance)
-                shift = 0.3 * mccd.LAMBDA_RELATIVE_TOLERANCE if c.kind == "deformation" else 0.0
-                assert c.margin_lower <= slack[c.kind] + shift + 1e-9
+                assert c.margin_lower <= slack[c.kind] + 1e-9
                 assert c.margin == pytest.approx(slack[c.kind], abs=2e-3)
     assert valid > 15 and invalid > 15
 

@@ -23,8 +23,6 @@ constexpr double kRelTol = 4e-14;
 constexpr double kWitnessResolution = 1e-9;
 // Sub-intervals visited at most; a search that needs more is reported undecided (rejected).
 constexpr int kNodeBudget = 4096;
-// Absolute error floor: products of tiny values underflow gradually (absolute error < 1e-307).
-constexpr double kUnderflowFloor = 1e-290;
 
 constexpr const auto& kBinom = kBinomial;
 
@@ -145,14 +143,6 @@ BernsteinBound exact_bound(const Polynomial& p) {
 
 }  // namespace
 
-double rounding_error_bound(double mag) {
-  constexpr double u = std::numeric_limits<double>::epsilon() / 2;
-  constexpr double gamma = kErrorDepth * u / (1 - kErrorDepth * u);
-  // mag is itself rounded (a tracked +/* expression of non-negative terms): widen by (1 + gamma)^2.
-  const double e = gamma * (1 + 2.5 * gamma) * mag + kUnderflowFloor;
-  return std::isfinite(e) ? e : std::numeric_limits<double>::infinity();
-}
-
 BernsteinBound to_bound(const TrackedCoeffs& t, int degree) {
   BernsteinBound b;
   b.degree = degree;
@@ -180,6 +170,36 @@ Coeffs to_bernstein(const Polynomial& p) {
     b[k] = s;
   }
   return b;
+}
+
+bool within_rounding(const BernsteinBound& p, int i) {
+  const double tol = tolerance_of(p);
+  return !(p.b[i] > tol) && !(p.b[i] < -tol);
+}
+
+BernsteinBound split_off_ends(const BernsteinBound& p, bool left, bool right) {
+  const int n = p.degree;
+  BernsteinBound r;
+  r.degree = n - (left ? 1 : 0) - (right ? 1 : 0);
+  double factor_max = 0, mag = 0;
+  for (int i = 0; i <= r.degree; ++i) {
+    const int k = left ? i + 1 : i;  // the coefficient of p that becomes r_i
+    double factor = 1;
+    if (left && right)
+      factor = static_cast<double>(n * (n - 1)) / static_cast<double>(k * (n - k));
+    else if (left)
+      factor = static_cast<double>(n) / static_cast<double>(k);
+    else if (right)
+      factor = static_cast<double>(n) / static_cast<double>(n - k);
+    r.b[i] = p.b[k] * factor;
+    factor_max = std::max(factor_max, factor);
+    mag = std::max(mag, std::abs(r.b[i]));
+  }
+  // p's error scaled by the factors (each rounded once: n (n-1) / (k (n-k)) is not always exact),
+  // and one rounding of each product.
+  constexpr double u = std::numeric_limits<double>::epsilon() / 2;
+  r.err = p.err * factor_max * (1 + 4 * u) + 4 * u * mag + kUnderflowFloor;
+  return r;
 }
 
 SignCertificate certify_nonnegative(const BernsteinBound& p, bool want_witness) {

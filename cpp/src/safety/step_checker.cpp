@@ -9,7 +9,6 @@
 #include "mccd/deformation/affine_map.hpp"
 #include "mccd/geometry/distance.hpp"
 #include "mccd/geometry/moving_segment.hpp"
-#include "mccd/geometry/polynomial.hpp"
 #include "mccd/safety/certified_minimum.hpp"
 
 namespace mccd {
@@ -53,18 +52,6 @@ bool precedes(const Vec2* b, const Vec2* a, int n) {
     for (int d = 0; d < 2; ++d)
       if (b[i][d] != a[i][d]) return b[i][d] < a[i][d];
   return false;
-}
-
-// The Jacobian of a configuration with its error magnitudes: D = edges (one rounding each), Q = D D0^-1.
-std::array<Tracked, 4> tracked_jacobian(const Vec2* p3, const Mat2& D0_inv) {
-  Tracked D[2][2];
-  for (int r = 0; r < 2; ++r)
-    for (int c = 0; c < 2; ++c) D[r][c] = tracked_input(p3[c + 1][r] - p3[0][r]);
-  std::array<Tracked, 4> Q;
-  for (int r = 0; r < 2; ++r)
-    for (int c = 0; c < 2; ++c)
-      Q[2 * r + c] = D[r][0] * tracked_input(D0_inv(0, c)) + D[r][1] * tracked_input(D0_inv(1, c));
-  return Q;
 }
 
 Mat2 jacobian(const Vec2* p3, const Mat2& D0_inv) {
@@ -230,13 +217,14 @@ MinimumBound clearance_margin(const Slack& slack, const Keeps& keeps, double r, 
 StepChecker::StepChecker(SafetyProblem problem) : problem_(std::move(problem)) {
   problem_.validate();
   clusters_.reserve(problem_.clusters.size());
+  deformation_.reserve(problem_.clusters.size());
   for (const ClusterSafety& c : problem_.clusters) {
     ClusterData d;
     d.D0_inv = edge_matrix(c.initial_leaders).inverse();
-    d.c = c.lambda_min * (1 - kLambdaRelativeTolerance);  // one rule everywhere (docs/safety.md#deformation-bound)
-    d.c_sq = d.c * d.c;
+    d.c = c.lambda_min;
     d.nfz_clearance = c.delta + c.eps;
     clusters_.push_back(d);
+    deformation_.emplace_back(c.initial_leaders, c.lambda_min);
   }
 }
 
@@ -258,60 +246,31 @@ bool StepChecker::airspace_ok(const Vec2* from3, const Vec2* to3, double* witnes
 }
 
 bool StepChecker::deformation_ok(int j, const Vec2* from3, const Vec2* to3, double* witness, bool* decided) const {
-  if (precedes(to3, from3, 3)) {  // canonical direction; map the witness back
-    const bool ok = deformation_ok(j, to3, from3, witness, decided);
-    if (!ok && witness != nullptr) *witness = 1.0 - *witness;
-    return ok;
-  }
   const ClusterData& cd = clusters_[static_cast<std::size_t>(j)];
   if (decided != nullptr) *decided = true;
-  auto fail = [&](double beta) {
-    if (witness != nullptr) *witness = beta;
-    return false;
-  };
   if (problem_.mode == CheckMode::Paper) {
+    if (precedes(to3, from3, 3)) {  // canonical direction; map the witness back
+      const bool ok = deformation_ok(j, to3, from3, witness, decided);
+      if (!ok && witness != nullptr) *witness = 1.0 - *witness;
+      return ok;
+    }
     const Mat2 Q0 = jacobian(from3, cd.D0_inv);
     const Mat2 Q1 = jacobian(to3, cd.D0_inv);
-    if (!(Q0.determinant() > 0) || !(singular_values(Q0)[0] >= cd.c)) return fail(0.0);
-    if (!(Q1.determinant() > 0) || !(singular_values(Q1)[0] >= cd.c)) return fail(1.0);
-    return true;
+    double w = -1;
+    if (!(Q0.determinant() > 0) || !(singular_values(Q0)[0] >= cd.c))
+      w = 0.0;
+    else if (!(Q1.determinant() > 0) || !(singular_values(Q1)[0] >= cd.c))
+      w = 1.0;
+    if (w < 0) return true;
+    if (witness != nullptr) *witness = w;
+    return false;
   }
-  auto undecided = [&](const SignCertificate& c) {
-    if (decided != nullptr) *decided = c.decided;
-    return fail(c.witness);
-  };
-  // lambda1 >= c for all beta iff s = ||Q||_F^2 >= 2c^2 and det^2 - c^2 s + c^4 >= 0
-  // (docs/safety.md#deformation-bound); then det Q never vanishes, so det Q > 0 throughout iff
-  // det Q(0) > 0. Every polynomial is in the Bernstein basis built from Q at the two ends, with
-  // a tracked rounding bound: both ends are computed alike, and nothing is accepted within it.
-  const std::array<Tracked, 4> Q0 = tracked_jacobian(from3, cd.D0_inv), Q1 = tracked_jacobian(to3, cd.D0_inv);
-  TrackedCoeffs q[4];
-  for (int e = 0; e < 4; ++e) q[e] = {Q0[e], Q1[e], {}, {}, {}};
-  const Tracked c = tracked_input(cd.c);
-  const Tracked c_sq = c * c;
-  TrackedCoeffs det{}, s{};
-  const TrackedCoeffs d_main = bernstein_product<1, 1>(q[0], q[3]), d_anti = bernstein_product<1, 1>(q[1], q[2]);
-  for (int e = 0; e < 4; ++e) {
-    const TrackedCoeffs sq = bernstein_product<1, 1>(q[e], q[e]);
-    for (int i = 0; i <= 2; ++i) s[i] = s[i] + sq[i];
-  }
-  for (int i = 0; i <= 2; ++i) det[i] = d_main[i] - d_anti[i];
-  const BernsteinBound det0 = to_bound({det[0], {}, {}, {}, {}}, 0);
-  if (!std::isfinite(det0.b[0]) || !std::isfinite(det0.err)) return undecided({false, 0.0, false, false});
-  if (det0.b[0] < -det0.err) return fail(0.0);  // starts mirrored
-  TrackedCoeffs s_gap{};
-  for (int i = 0; i <= 2; ++i) s_gap[i] = s[i] - 2.0 * c_sq;
-  const SignCertificate cs = certify_nonnegative(to_bound(s_gap, 2), witness != nullptr);
-  if (!cs.holds) return undecided(cs);
-  const TrackedCoeffs det_sq = bernstein_product<2, 2>(det, det);
-  const TrackedCoeffs s4 = bernstein_product<2, 2>(s, {c_sq, c_sq, c_sq, {}, {}});
-  TrackedCoeffs quartic{};
-  for (int i = 0; i <= 4; ++i) quartic[i] = det_sq[i] - s4[i] + c_sq * c_sq;
-  const SignCertificate cert = certify_nonnegative(to_bound(quartic, 4), witness != nullptr);
-  if (!cert.holds) return undecided(cert);
-  // lambda1 >= c > 0 is proven, so det Q(0) is bounded away from 0; its sign must still be proven.
-  if (!(det0.b[0] > det0.err)) return undecided({false, 0.0, false, true});
-  return true;
+  // Exact whichever stage decides (deformation_bound.hpp), so no canonical direction is needed.
+  const DeformationVerdict v = deformation_[static_cast<std::size_t>(j)].decide(from3, to3, witness != nullptr);
+  if (v.holds) return true;
+  if (witness != nullptr) *witness = v.witness;
+  if (decided != nullptr) *decided = v.decided;
+  return false;
 }
 
 bool StepChecker::nfz_ok(int j, int nfz, const Vec2* from3, const Vec2* to3, double* witness, bool* decided) const {
@@ -437,22 +396,29 @@ ConditionResult StepChecker::certify_condition(ConditionKind kind, int j, int ot
     r.decided = decided;
     if (!decided) r.description += " (undecided: not proven within the rounding error bound)";
   }
-  fill_margins(r, from, to);
+  const double rounding = fill_margins(r, from, to);
   // Verdict and margins must agree, failing closed: a condition proven satisfied whose margin
-  // search still finds a negative (or non-finite) slack is not trusted; a rejected condition's
-  // lower bound is at most 0 (true for a violation, and still a lower bound when undecided).
-  if (r.satisfied && !(r.margin >= 0 && std::isfinite(r.margin) && std::isfinite(r.margin_lower))) {
+  // search finds a slack below 0 by more than the margins' own rounding (or a non-finite one) is
+  // not trusted. Within that rounding the proof stands (an exact touch: slack 0 evaluated as
+  // -1e-16): the slack is proven >= 0, so 0 is a proven lower bound and the margin is shown as
+  // at least 0. A rejected condition's lower bound is at most 0 (true for a violation, and still a
+  // lower bound when undecided).
+  if (r.satisfied && !(r.margin >= -rounding && std::isfinite(r.margin) && std::isfinite(r.margin_lower))) {
     r.satisfied = false;
     r.decided = false;
     r.violation_beta = std::clamp(r.beta_at_min, 0.0, 1.0);
     r.description += " (undecided: the margin search found slack < 0)";
   }
-  if (!r.satisfied && !(r.margin_lower <= 0)) r.margin_lower = 0.0;
-  if (r.satisfied && r.margin_lower > r.margin) r.margin_lower = r.margin;
+  if (r.satisfied) {
+    r.margin = std::max(r.margin, 0.0);
+    r.margin_lower = std::clamp(r.margin_lower, 0.0, r.margin);
+  } else if (!(r.margin_lower <= 0)) {
+    r.margin_lower = 0.0;
+  }
   return r;
 }
 
-void StepChecker::fill_margins(ConditionResult& r, const Vec2* from, const Vec2* to) const {
+double StepChecker::fill_margins(ConditionResult& r, const Vec2* from, const Vec2* to) const {
   const int j = r.cluster;
   const Vec2* f = from + 3 * j;
   const Vec2* t = to + 3 * j;
@@ -543,7 +509,9 @@ void StepChecker::fill_margins(ConditionResult& r, const Vec2* from, const Vec2*
       break;
     }
   }
-  r.margin_lower -= kMarginRoundingUlps * std::numeric_limits<double>::epsilon() / 2 * scale;
+  const double rounding = kMarginRoundingUlps * std::numeric_limits<double>::epsilon() / 2 * scale;
+  r.margin_lower -= rounding;
+  return rounding;
 }
 
 StepCertificate StepChecker::certify_step(const Vec2* from, const Vec2* to) const {

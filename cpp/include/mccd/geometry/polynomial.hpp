@@ -2,6 +2,7 @@
 /// Certified sign tests for polynomials of degree <= 4 on [0, 1] via Bernstein coefficients
 /// and de Casteljau subdivision (docs/safety.md#bernstein-bounds).
 #include <array>
+#include <limits>
 
 namespace mccd {
 
@@ -34,9 +35,18 @@ inline Tracked operator*(double k, Tracked a) { return {k * a.v, (k < 0 ? -k : k
 
 /// Roundings allowed on any path of a tracked expression (the deepest in mccd is ~20).
 constexpr int kErrorDepth = 24;
+/// Absolute error floor: products of tiny values underflow gradually (absolute error < 1e-307).
+constexpr double kUnderflowFloor = 1e-290;
 /// gamma_kErrorDepth * mag, widened for the rounding of mag itself, plus an absolute floor that
 /// covers gradual underflow. Non-finite mag gives +inf (nothing is then proven).
-double rounding_error_bound(double mag);
+/// (Inline: the filters call it on every check.)
+inline double rounding_error_bound(double mag) {
+  constexpr double u = std::numeric_limits<double>::epsilon() / 2;
+  constexpr double gamma = kErrorDepth * u / (1 - kErrorDepth * u);
+  // mag is itself rounded (a tracked +/* expression of non-negative terms): widen by (1 + gamma)^2.
+  const double e = gamma * (1 + 2.5 * gamma) * mag + kUnderflowFloor;
+  return e < std::numeric_limits<double>::infinity() ? e : std::numeric_limits<double>::infinity();  // NaN: inf
+}
 
 using TrackedCoeffs = std::array<Tracked, kMaxDegree + 1>;
 
@@ -70,6 +80,18 @@ struct BernsteinBound {
   double err = 0;  ///< |b[k] - exact b[k]| <= err for every k
 };
 BernsteinBound to_bound(const TrackedCoeffs& t, int degree);
+
+/// Whether coefficient i of p lies within the rounding tolerance the sign tests below use (so it
+/// can be proven neither positive nor negative).
+bool within_rounding(const BernsteinBound& p, int i);
+
+/// Splits off an end: p = p(0) (1 - x)^n [left] + p(1) x^n [right] + x^left (1 - x)^right R(x),
+/// n = p.degree, and returns R's Bernstein coefficients (degree n - left - right, which must be
+/// >= 0) with an error bound covering p's and the rounding of the split. Exact in real arithmetic
+/// (right: r_i = b_i n / (n - i); left: r_i = b_(i+1) n / (i + 1); both: b_(i+1) n (n - 1) /
+/// ((i + 1) (n - 1 - i))). So when the split-off end values are >= 0, R >= 0 on [0, 1] proves
+/// p >= 0, and when they are 0, p has R's sign inside (0, 1) (docs/safety.md#exact-decisions).
+BernsteinBound split_off_ends(const BernsteinBound& p, bool left, bool right);
 
 /// Outcome of a certified sign test.
 struct SignCertificate {

@@ -15,11 +15,6 @@ namespace mccd {
 /// guarantee (docs/safety.md#domain-of-the-guarantee). The scenario loader enforces it; the step
 /// checker itself stays sound (never a false valid) for any finite input.
 constexpr double kCertifierMaxCoordinate = 1e9;
-/// The deformation bound is certified as lambda1 >= lambda_min (1 - this), the same rule for
-/// configurations, steps and margins: a triangle exactly at lambda_min (a rigid motion with
-/// lambda_min = 1, a grid triangle at the bound) is accepted whatever the rounding, and the
-/// tolerance scales with lambda_min (docs/safety.md#deformation-bound).
-constexpr double kLambdaRelativeTolerance = 1e-6;
 
 /// Axis-aligned flight area MO = [xmin, xmax] x [ymin, ymax] (metres).
 struct Airspace {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "mccd/core/types.hpp"
+#include "mccd/safety/deformation_bound.hpp"
 #include "mccd/safety/safety_problem.hpp"
 
 namespace mccd {
@@ -94,15 +95,17 @@ class StepChecker {
  private:
   struct ClusterData {
     Mat2 D0_inv;
-    double c = 0, c_sq = 0;    // lambda_min and its square
+    double c = 0;              // lambda_min
     double nfz_clearance = 0;  // delta + eps
   };
   ConditionResult certify_condition(ConditionKind kind, int j, int other, const Vec2* from, const Vec2* to) const;
-  void fill_margins(ConditionResult& r, const Vec2* from, const Vec2* to) const;
+  /// Fills the margins; returns the rounding allowance they were computed with.
+  double fill_margins(ConditionResult& r, const Vec2* from, const Vec2* to) const;
   double pair_clearance(int j1, int j2) const;
 
   SafetyProblem problem_;
   std::vector<ClusterData> clusters_;
+  std::vector<DeformationBound> deformation_;
 };
 
 }  // namespace mccd
