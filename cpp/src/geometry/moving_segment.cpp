@@ -52,6 +52,61 @@ Tracked rounded(double x) { return tracked_input(x); }
 
 }  // namespace
 
+// The filter in front of the tracked test below: the same polynomials in plain doubles, each with
+// one a-priori rounding bound from M, the largest |coordinate| of the four end points (the Tracked
+// model's bound with every input's magnitude replaced by M: each Bernstein coefficient of a product
+// is a weighted average of products, weights summing to 1). Returns false when it cannot decide.
+bool filtered_clearance(const Vec2& a0, const Vec2& a1, const Vec2& b0, const Vec2& b1, double r, bool want_witness,
+                        ClearanceCertificate& out) {
+  const double M = std::max(
+      {a0.cwiseAbs().maxCoeff(), a1.cwiseAbs().maxCoeff(), b0.cwiseAbs().maxCoeff(), b1.cwiseAbs().maxCoeff()});
+  const double r_sq = r * r, M_sq = M * M;
+  // Endpoints: |p(beta)|^2 - r^2, Bernstein coefficients |p0|^2, p0.p1, |p1|^2 less r^2.
+  const double err_end = rounding_error_bound(2 * M_sq + r_sq);
+  SignCertificate first{true, 2.0, true, true};
+  for (const Vec2* p : {&a0, &b0}) {
+    const Vec2& p0 = *p;
+    const Vec2& p1 = p == &a0 ? a1 : b1;
+    BernsteinBound d;
+    d.degree = 2;
+    d.b = {p0.squaredNorm() - r_sq, p0.dot(p1) - r_sq, p1.squaredNorm() - r_sq, 0, 0};
+    d.err = err_end;
+    const SignCertificate c = certify_nonnegative(d, want_witness);
+    if (!c.holds && !(c.decided && c.finite)) return false;
+    if (!c.holds) {
+      if (!want_witness) {
+        out = {false, c.witness, true, true};
+        return true;
+      }
+      if (first.holds || c.witness < first.witness) first = c;
+    }
+  }
+  if (!first.holds) {
+    out = {false, first.witness, true, true};
+    return true;
+  }
+  // Interior, as in the tracked test: g = cross(a, e)^2 - r^2 |e|^2 where n = -a.e >= 0 and m = |e|^2 + a.e >= 0.
+  const Vec2 e0 = b0 - a0, e1 = b1 - a1;
+  const double c0 = cross(a0, e0), c1 = 0.5 * (cross(a0, e1) + cross(a1, e0)), c2 = cross(a1, e1);
+  const double l0 = e0.squaredNorm(), l1 = e0.dot(e1), l2 = e1.squaredNorm();
+  const double d0 = a0.dot(e0), d1 = 0.5 * (a0.dot(e1) + a1.dot(e0)), d2 = a1.dot(e1);
+  BernsteinBound g, n, m;
+  g.degree = 4;
+  g.b = {c0 * c0 - r_sq * l0, c0 * c1 - r_sq * (0.5 * (l0 + l1)),
+         (2 * c0 * c2 + 4 * c1 * c1) / 6 - r_sq * ((l0 + 4 * l1 + l2) / 6), c1 * c2 - r_sq * (0.5 * (l1 + l2)),
+         c2 * c2 - r_sq * l2};
+  g.err = rounding_error_bound(16 * M_sq * M_sq + 8 * M_sq * r_sq);
+  n.degree = m.degree = 2;
+  n.b = {-d0, -d1, -d2, 0, 0};
+  n.err = rounding_error_bound(4 * M_sq);
+  m.b = {l0 + d0, l1 + d1, l2 + d2, 0, 0};
+  m.err = rounding_error_bound(12 * M_sq);
+  const SignCertificate cert = certify_nonnegative_where_both(g, n, m, want_witness);
+  if (!cert.holds && !(cert.decided && cert.finite)) return false;
+  out = {cert.holds, cert.witness, true, true};
+  return true;
+}
+
 ClearanceCertificate moving_segment_clears_origin(const Vec2& a0, const Vec2& da, const Vec2& b0, const Vec2& db,
                                                   double r, bool want_witness) {
   return moving_segment_clears_origin_ends(a0, a0 + da, b0, b0 + db, r, want_witness);
@@ -67,6 +122,9 @@ ClearanceCertificate moving_segment_clears_origin_ends(const Vec2& a0, const Vec
   const Vec2 hi = a0.cwiseMax(a1).cwiseMax(b0).cwiseMax(b1);
   const Vec2 gap = (lo.cwiseMax(-hi)).cwiseMax(Vec2::Zero());
   if (gap.x() >= r || gap.y() >= r || gap.squaredNorm() >= r * r) return {};
+
+  ClearanceCertificate filtered;
+  if (filtered_clearance(a0, a1, b0, b1, r, want_witness, filtered)) return filtered;
 
   // Every polynomial below is built in the Bernstein basis straight from the two end positions,
   // so beta = 1 is computed exactly as accurately as beta = 0, with a tracked error bound.
