@@ -1,10 +1,12 @@
 // Throughput of the certified step checks. Prints one CSV line per case:
 // case,checks,seconds,ns_per_check,checks_per_second,accepted_fraction
+// With an argument, only that case runs (bench_step_check deformation: for perf record).
 // Inputs are seeded grid moves (each leader moves by (hx, hy) * 10 m, hx, hy in {-1, 0, 1}) of
 // the paper's cluster shapes, so accept/reject branches mix as they do inside the A*.
 #include <chrono>
 #include <cstdio>
 #include <random>
+#include <string>
 #include <vector>
 
 #include "mccd/geometry/convex_polygon.hpp"
@@ -30,8 +32,12 @@ Step grid_move(std::mt19937_64& gen, const Triangle& base) {
   return s;
 }
 
+// Only the case named on the command line runs when one is given (to profile one case alone).
+const char* g_only = nullptr;
+
 template <class F>
 void run(const char* name, const std::vector<Step>& a, const std::vector<Step>& b, F&& check) {
+  if (g_only != nullptr && std::string(g_only) != name) return;
   // Warm up, then time enough repetitions for ~0.3 s.
   long accepted = 0;
   for (std::size_t i = 0; i < a.size(); ++i) accepted += check(a[i], b[i]);
@@ -53,7 +59,8 @@ void run(const char* name, const std::vector<Step>& a, const std::vector<Step>& 
 
 }  // namespace
 
-int main() {
+int main(int argc, char** argv) {
+  if (argc > 1) g_only = argv[1];
   const Triangle c1{Vec2(10, 10), Vec2(40, 30), Vec2(10, 50)};
   const Triangle c2{Vec2(100, 10), Vec2(100, 40), Vec2(70, 30)};
   SafetyProblem p;
