@@ -32,6 +32,17 @@ from mccd.audit import CHECK_KINDS, AuditCheckKind
 from mccd.flight_frames import FlightFrames, flight_frames
 from mccd.run_dir import ANIMATION_FILE, PLAN_FILE, SCENARIO_FILE, SIM_FILE, SUMMARY_FILE, Run
 from mccd.simulation import Progress
+from mccd.style import (
+    AIRSPACE_EDGE,
+    FAIL_COLOUR,
+    GOAL_LINE,
+    NFZ_EDGE,
+    NFZ_FACE,
+    PATH_LINE,
+    TRIANGLE_LINE,
+    cluster_colour,
+    rgb,
+)
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -58,29 +69,13 @@ DEFAULT_DPI = 80
 MAX_GIF_FPS = 50.0
 #: The suffixes `write_animation` writes.
 FORMATS = (".gif", ".mp4")
-#: The colour of violations, and of nothing else (RGB).
-VIOLATION_RED = (255, 0, 0)
+#: The colour of violations, and of nothing else (RGB): the failure colour of every picture.
+VIOLATION_RED = rgb(FAIL_COLOUR)
 
 _INSTALL_FFMPEG = (
     "MP4 needs ffmpeg: install imageio-ffmpeg (pip install imageio-ffmpeg, or mccd[video]; it ships an "
     "ffmpeg), or point IMAGEIO_FFMPEG_EXE at an ffmpeg binary; or write a .gif"
 )
-# Cluster colours: matplotlib's tab10 and tab20b without its reds, oranges and pinks, which could
-# be mistaken for VIOLATION_RED.
-_CLUSTER_COLOURS = (
-    "#1f77b4",
-    "#2ca02c",
-    "#9467bd",
-    "#8c564b",
-    "#17becf",
-    "#7f7f7f",
-    "#bcbd22",
-    "#393b79",
-    "#637939",
-    "#5254a3",
-)
-_RED = "#{:02x}{:02x}{:02x}".format(*VIOLATION_RED)
-_NFZ_FACE, _NFZ_EDGE = "#c8c8c8", "#707070"
 _FIG_HEIGHT_IN = 6.0
 _MAP_HEIGHT_IN = 5.3
 _PANEL_WIDTH_IN = 2.5
@@ -331,24 +326,31 @@ class _Scene:
             ax.set_xlabel("x (m)")
             ax.set_ylabel("y (m)", labelpad=1)
             ax.tick_params(labelsize=7, length=2)
-            ax.add_patch(Rectangle((a.xmin, a.ymin), span_x, span_y, fill=False, ec="0.25", lw=0.9, ls="--", zorder=1))
+            ax.add_patch(Rectangle((a.xmin, a.ymin), span_x, span_y, fill=False, ec=AIRSPACE_EDGE, lw=0.9, zorder=1))
             for nfz in scenario.nfzs:
-                ax.fill(*np.asarray(nfz.vertices).T, fc=_NFZ_FACE, ec=_NFZ_EDGE, lw=0.8, zorder=1)
+                ax.fill(*np.asarray(nfz.vertices).T, fc=NFZ_FACE, ec=NFZ_EDGE, lw=0.8, zorder=1)
 
             m = sim.num_clusters
-            colours = [mpl.colors.to_rgba(_CLUSTER_COLOURS[j % len(_CLUSTER_COLOURS)]) for j in range(m)]
+            colours = [mpl.colors.to_rgba(cluster_colour(j)) for j in range(m)]
             sizes = np.asarray(sim.cluster_sizes)
             # Planned leader paths (straight between waypoints) and goal triangles, faint.
             waypoints = np.asarray(sim.waypoints)  # (K, m, 3, 2)
             paths = waypoints.transpose(1, 2, 0, 3).reshape(3 * m, -1, 2)
             ax.add_collection(
-                LineCollection(list(paths), colors=np.repeat(colours, 3, axis=0), lw=0.9, alpha=0.4, zorder=2)
+                LineCollection(
+                    list(paths), colors=np.repeat(colours, 3, axis=0), lw=0.9, ls=PATH_LINE, alpha=0.5, zorder=2
+                )
             )
             ax.add_collection(
-                PolyCollection(list(waypoints[-1]), closed=True, fc="none", ec=colours, lw=0.8, ls=":", zorder=2)
+                PolyCollection(list(waypoints[-1]), closed=True, fc="none", ec=colours, lw=0.8, ls=GOAL_LINE, zorder=2)
             )
             self._triangles = PolyCollection(
-                list(waypoints[0]), closed=True, fc=[(*c[:3], 0.12) for c in colours], ec=colours, lw=1.1
+                list(waypoints[0]),
+                closed=True,
+                fc=[(*c[:3], 0.12) for c in colours],
+                ec=colours,
+                lw=1.1,
+                ls=TRIANGLE_LINE,
             )
             ax.add_collection(self._triangles)
             self._edge_colours = np.array(colours)
@@ -382,9 +384,11 @@ class _Scene:
             )
             # Violations: red markers of the same shapes, a little larger, over the others.
             none = np.empty(0)
-            self._follower_violations = ax.scatter(none, none, s=(_VIOLATION_SCALE * diameter) ** 2, c=_RED, lw=0)
+            self._follower_violations = ax.scatter(
+                none, none, s=(_VIOLATION_SCALE * diameter) ** 2, c=FAIL_COLOUR, lw=0
+            )
             self._leader_violations = ax.scatter(
-                none, none, s=(_VIOLATION_SCALE * _LEADER_SCALE * diameter) ** 2, c=_RED, marker="^", lw=0
+                none, none, s=(_VIOLATION_SCALE * _LEADER_SCALE * diameter) ** 2, c=FAIL_COLOUR, marker="^", lw=0
             )
 
             # The panel: title, time stamp, plan step, legend, worst margins, verdict.
@@ -408,11 +412,11 @@ class _Scene:
             legend = [
                 Line2D([], [], marker="^", ls="none", mfc=colours[0], mec="black", mew=0.4, label="leader"),
                 Line2D([], [], marker="o", ls="none", mfc=colours[0], mec="none", ms=4, label="follower"),
-                Patch(fc=(*colours[0][:3], 0.12), ec=colours[0], label="leading triangle"),
-                Line2D([], [], color=colours[0], alpha=0.4, label="planned leader path"),
-                Line2D([], [], color=colours[0], ls=":", label="goal triangle"),
-                *([Patch(fc=_NFZ_FACE, ec=_NFZ_EDGE, label="no-fly zone")] if scenario.nfzs else []),
-                Line2D([], [], color="0.25", ls="--", label="airspace"),
+                Patch(fc=(*colours[0][:3], 0.12), ec=colours[0], ls=TRIANGLE_LINE, label="leading triangle"),
+                Line2D([], [], color=colours[0], ls=GOAL_LINE, label="goal triangle"),
+                Line2D([], [], color=colours[0], ls=PATH_LINE, alpha=0.5, label="planned leader path"),
+                *([Patch(fc=NFZ_FACE, ec=NFZ_EDGE, label="no-fly zone")] if scenario.nfzs else []),
+                Line2D([], [], color=AIRSPACE_EDGE, lw=0.9, label="airspace"),
             ]
             fig.legend(
                 handles=legend,
@@ -429,7 +433,7 @@ class _Scene:
                 self._margins.append(fig.text(x_right, y(3.25 + 0.22 * k), "", fontsize=8, ha="right"))
             passed = not frames.cluster_violation.any()  # the audit's verdict, from the same data
             verdict = "audit passed" if passed else "audit FAILED:\nviolations in red"
-            fig.text(x0, y(4.5), verdict, fontsize=9, weight="bold", color="black" if passed else _RED, va="top")
+            fig.text(x0, y(4.5), verdict, fontsize=9, weight="bold", color="black" if passed else FAIL_COLOUR, va="top")
         self._figure = fig
         # Blitting: everything else is drawn once, into the background that each frame starts from;
         # these are drawn over it in this order.
@@ -469,7 +473,7 @@ class _Scene:
         self._leader_violations.set_offsets(xy[leaders])
         bad_cluster = np.ones(len(self._edge_colours), bool) if all_violations else frames.cluster_violation[f]
         edges = self._edge_colours.copy()
-        edges[bad_cluster] = (VIOLATION_RED[0] / 255, VIOLATION_RED[1] / 255, VIOLATION_RED[2] / 255, 1.0)
+        edges[bad_cluster] = (*(v / 255 for v in VIOLATION_RED), 1.0)
         self._triangles.set_edgecolor([tuple(c) for c in edges])
         self._triangles.set_linewidth(np.where(bad_cluster, 2.0, 1.1).tolist())
 
@@ -489,7 +493,7 @@ class _Scene:
                 shown = f"{value:+.3g}{unit}"
             text.set_text(shown)
             failed = all_violations or bool(frames.check_failed[kind][f].any())
-            text.set_color(_RED if failed else "black")
+            text.set_color(FAIL_COLOUR if failed else "black")
 
         self._canvas.restore_region(self._background)  # type: ignore[no-untyped-call]
         for artist in self._moving:

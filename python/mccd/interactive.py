@@ -25,7 +25,17 @@ from mccd import _core
 from mccd.atomic_write import write_text
 from mccd.audit import AuditCheckKind, audit
 from mccd.run_dir import FLIGHT_VIEW_FILE, Run
-from mccd.style import FAIL_COLOUR, NFZ_EDGE, NFZ_FACE, cluster_colour
+from mccd.style import (
+    AIRSPACE_EDGE,
+    FAIL_COLOUR,
+    GOAL_LINE,
+    LEADER_WAYPOINT_MARKERS,
+    NFZ_EDGE,
+    NFZ_FACE,
+    PATH_LINE,
+    TRIANGLE_LINE,
+    cluster_colour,
+)
 
 __all__ = ["DIV_ID", "MAX_FRAMES", "flight_view", "flight_view_html", "write_flight_view"]
 
@@ -36,6 +46,9 @@ DIV_ID = "mccd-flight-view"
 _FRAME_MS = 60  # play speed: 150 frames in 9 s
 _AXIS = {"gridcolor": "#E5E5E5", "zeroline": False, "linecolor": "#444444", "ticks": "outside"}
 _DECIMALS = 3  # mm: positions and deviations are rounded to this in the file
+# plotly's names for mccd.style's line styles and (hollow) waypoint markers
+_DASH = {"solid": "solid", "dashed": "dash", "dotted": "dot"}
+_OPEN_MARKER = {"o": "circle-open", "s": "square-open", "D": "diamond-open"}
 
 
 def _frames(sample_time: np.ndarray) -> np.ndarray:
@@ -59,7 +72,7 @@ def _static_traces(run: Run) -> list[dict[str, Any]]:
             "x": [a.xmin, a.xmax, a.xmax, a.xmin, a.xmin],
             "y": [a.ymin, a.ymin, a.ymax, a.ymax, a.ymin],
             "mode": "lines",
-            "line": {"color": "#222222", "width": 1},
+            "line": {"color": AIRSPACE_EDGE, "width": 1},
             "name": "airspace",
             "hoverinfo": "skip",
             "showlegend": False,
@@ -84,7 +97,7 @@ def _static_traces(run: Run) -> list[dict[str, Any]]:
         )
     for j, c in enumerate(run.scenario.clusters):
         colour = cluster_colour(j)
-        for label, triangle, dash in (("start", c.start, "solid"), ("goal", c.goal, "dash")):
+        for label, triangle, dash in (("start", c.start, TRIANGLE_LINE), ("goal", c.goal, GOAL_LINE)):
             x, y = _closed(np.asarray(triangle))
             traces.append(
                 {
@@ -92,7 +105,7 @@ def _static_traces(run: Run) -> list[dict[str, Any]]:
                     "x": x,
                     "y": y,
                     "mode": "lines",
-                    "line": {"color": colour, "width": 1, "dash": dash},
+                    "line": {"color": colour, "width": 1, "dash": _DASH[dash]},
                     "opacity": 0.6,
                     "name": _text(f"{c.name} {label}"),
                     "legendgroup": c.name,
@@ -109,8 +122,8 @@ def _static_traces(run: Run) -> list[dict[str, Any]]:
                         "x": w[:, l, 0].tolist(),
                         "y": w[:, l, 1].tolist(),
                         "mode": "lines+markers",
-                        "line": {"color": colour, "width": 1, "dash": "dot"},
-                        "marker": {"size": 4, "color": colour},
+                        "line": {"color": colour, "width": 1, "dash": _DASH[PATH_LINE]},
+                        "marker": {"size": 6, "color": colour, "symbol": _OPEN_MARKER[LEADER_WAYPOINT_MARKERS[l]]},
                         "opacity": 0.45,
                         "name": _text(f"{c.name} leader {l + 1} path"),
                         "legendgroup": c.name,

@@ -34,6 +34,7 @@ import numpy as np
 from matplotlib.axes import Axes
 from matplotlib.collections import LineCollection
 from matplotlib.figure import Figure
+from matplotlib.legend_handler import HandlerTuple
 from matplotlib.lines import Line2D
 from matplotlib.patches import Patch, Polygon, Rectangle
 from matplotlib.typing import RcKeyType
@@ -45,7 +46,18 @@ from mccd.audit import STEP_ARRAYS, AuditCheck, AuditCheckKind, audit
 from mccd.progress import Progress, progress_steps
 from mccd.run_dir import FIGURE_NAMES, FIGURES_DIR, SIM_FILE, Run
 from mccd.simulation import SimOutput
-from mccd.style import FAIL_COLOUR, LIMIT_COLOUR, NFZ_EDGE, NFZ_FACE, cluster_colour
+from mccd.style import (
+    AIRSPACE_EDGE,
+    FAIL_COLOUR,
+    GOAL_LINE,
+    LEADER_WAYPOINT_MARKERS,
+    LIMIT_COLOUR,
+    NFZ_EDGE,
+    NFZ_FACE,
+    PATH_LINE,
+    TRIANGLE_LINE,
+    cluster_colour,
+)
 
 __all__ = [
     "DEFAULT_DPI",
@@ -73,8 +85,7 @@ DEFAULT_FORMATS = ("png", "svg")
 _WIDTH = 7.0  # in: a two-column figure of a paper
 _FORBIDDEN = "#EFEFEF"  # the side of a limit where a check fails
 _FORBIDDEN_FAILED = "#F9D6D6"
-_LEADER_MARKERS = ("o", "s", "^")
-_LEADER_LINES = ("-", "--", ":")
+_KEY_COLOUR = "#444444"  # legend entries that explain a style, not a cluster
 # Dates and creator fields make files differ between identical runs; leave them out.
 _METADATA: dict[str, dict[str, str | None]] = {
     "png": {},
@@ -243,7 +254,7 @@ def _failure_title(ax: Axes, text: str, checks: Sequence[AuditCheck]) -> None:
 def _draw_airspace(ax: Axes, run: Run, *, names: bool) -> None:
     """Airspace bounds and no-fly zones, equal axes."""
     a = run.scenario.spec.airspace
-    ax.add_patch(Rectangle((a.xmin, a.ymin), a.xmax - a.xmin, a.ymax - a.ymin, fill=False, ec="#222222", lw=0.9))
+    ax.add_patch(Rectangle((a.xmin, a.ymin), a.xmax - a.xmin, a.ymax - a.ymin, fill=False, ec=AIRSPACE_EDGE, lw=0.9))
     for nfz in run.scenario.spec.nfz:
         vertices = np.asarray(nfz.vertices, dtype=float)
         ax.add_patch(Polygon(vertices, closed=True, fc=NFZ_FACE, ec=NFZ_EDGE, lw=0.8, hatch="///", zorder=1))
@@ -262,15 +273,17 @@ def _draw_paths(ax: Axes, run: Run, *, alpha: float = 1.0) -> None:
         return
     w = run.plan.waypoints
     for j in range(w.shape[1]):
-        for l in range(3):
+        for l, marker in enumerate(LEADER_WAYPOINT_MARKERS):
             ax.plot(
                 w[:, j, l, 0],
                 w[:, j, l, 1],
                 color=cluster_colour(j),
-                ls=_LEADER_LINES[l],
+                ls=PATH_LINE,
                 lw=1.0,
-                marker=_LEADER_MARKERS[l],
-                ms=2.5,
+                marker=marker,
+                ms=3.5,
+                mfc="white",  # hollow: filled markers are UAVs
+                mew=0.8,
                 alpha=alpha,
                 zorder=2,
             )
@@ -284,7 +297,9 @@ def _goal_formation(run: Run, j: int) -> np.ndarray:
     return np.asarray(c.positions @ q.T + d.reshape(1, 2))
 
 
-def _draw_formation(ax: Axes, points: np.ndarray, j: int, *, fill: bool, ls: str = "-", size: float = 4.0) -> None:
+def _draw_formation(
+    ax: Axes, points: np.ndarray, j: int, *, fill: bool, ls: str = TRIANGLE_LINE, size: float = 4.0
+) -> None:
     """A cluster's UAVs (N, 2), leaders first, and its leading triangle."""
     colour = cluster_colour(j)
     ax.add_patch(
@@ -305,8 +320,9 @@ def _snapshot_times(sim: SimOutput, times: Sequence[float] | None, count: int) -
 @_styled
 def paths_figure(run: Run, *, times: Sequence[float] | None = None, snapshots: int = 4) -> Figure:
     """The airspace, no-fly zones, start (solid) and goal (dashed) leading triangles and formations,
-    the planned leader paths, and (with a simulation) the formations flown at ``times`` (s; default
-    ``snapshots`` evenly spaced times), paper Figs. 7 and 10."""
+    the planned leader paths (dotted, a hollow marker per leader at the waypoints), and (with a
+    simulation) the formations flown at ``times`` (s; default ``snapshots`` evenly spaced times),
+    paper Figs. 7 and 10. Line styles are `mccd.style`'s, one meaning each."""
     scenario, sim = run.scenario, run.sim
     samples = _snapshot_times(sim, times, snapshots) if sim is not None else []
     if samples:
@@ -324,7 +340,7 @@ def paths_figure(run: Run, *, times: Sequence[float] | None = None, snapshots: i
     _draw_paths(main, run)
     for j, c in enumerate(scenario.clusters):
         _draw_formation(main, c.positions, j, fill=True)
-        _draw_formation(main, _goal_formation(run, j), j, fill=False, ls="--")
+        _draw_formation(main, _goal_formation(run, j), j, fill=False, ls=GOAL_LINE)
     main.set_xlabel("x (m)")
     main.set_ylabel("y (m)")
     main.set_title(f"{_plain(scenario.name)}: {'leader paths' if run.plan is not None else 'no plan'}")
@@ -342,20 +358,41 @@ def paths_figure(run: Run, *, times: Sequence[float] | None = None, snapshots: i
     handles: list[Patch | Line2D] = [
         Patch(fc=cluster_colour(j), label=_plain(c.name)) for j, c in enumerate(scenario.clusters)
     ]
-    handles += [
-        Line2D([], [], color="#444444", lw=1.1, label="start"),
-        Line2D([], [], color="#444444", lw=1.1, ls="--", label="goal"),
+    # What each marker and line style stands for (each style one thing, in every panel).
+    key: list[Any] = [
+        Line2D([], [], color=_KEY_COLOUR, marker="^", ls="none", ms=4, mew=0, label="leader"),
+        Line2D([], [], color=_KEY_COLOUR, marker="o", ls="none", ms=2.5, mew=0, label="follower"),
+        Line2D(
+            [],
+            [],
+            color=_KEY_COLOUR,
+            lw=1.1,
+            ls=TRIANGLE_LINE,
+            label="leading triangle" + (" (start, at t)" if samples else " (start)"),
+        ),
+        Line2D([], [], color=_KEY_COLOUR, lw=1.1, ls=GOAL_LINE, label="goal leading triangle"),
     ]
+    labels = [str(h.get_label()) for h in handles + key]
     if run.plan is not None:
-        handles += [
-            Line2D([], [], color="#444444", lw=1.0, ls=_LEADER_LINES[l], marker=_LEADER_MARKERS[l], ms=3)
-            for l in range(3)
-        ]
-        for l, handle in enumerate(handles[-3:]):
-            handle.set_label(f"leader {l + 1} path")
+        # One entry: the dotted line with leader 1's, 2's and 3's waypoint marker.
+        key.append(
+            tuple(
+                Line2D([], [], color=_KEY_COLOUR, lw=1.0, ls=PATH_LINE, marker=m, ms=3.5, mfc="white", mew=0.8)
+                for m in LEADER_WAYPOINT_MARKERS
+            )
+        )
+        labels.append("planned path of leader 1, 2, 3")
     if scenario.spec.nfz:
-        handles.append(Patch(fc=NFZ_FACE, ec=NFZ_EDGE, hatch="///", label="no-fly zone"))
-    fig.legend(handles=handles, loc="outside lower center", ncols=min(len(handles), 5))
+        key.append(Patch(fc=NFZ_FACE, ec=NFZ_EDGE, hatch="///", label="no-fly zone"))
+        labels.append("no-fly zone")
+    fig.legend(
+        handles + key,
+        labels,
+        loc="outside lower center",
+        ncols=min(len(labels), 4),
+        handler_map={tuple: HandlerTuple(ndivide=None, pad=0.0)},
+        handlelength=3.0,
+    )
 
     result = audit(sim, scenario) if sim is not None else None
     if result is not None and not result.passed:
@@ -400,8 +437,8 @@ def positions_figure(run: Run) -> Figure:
         ax.set_xlim(float(t[0]), float(t[-1]))
     fig.legend(
         handles=[
-            Line2D([], [], color="#444444", lw=1.5, label="leaders"),
-            Line2D([], [], color="#444444", lw=0.6, alpha=0.6, label="followers"),
+            Line2D([], [], color=_KEY_COLOUR, lw=1.5, label="leaders"),
+            Line2D([], [], color=_KEY_COLOUR, lw=0.6, alpha=0.6, label="followers"),
             Line2D([], [], color="#BBBBBB", lw=0.5, ls=":", label="waypoint times"),
         ],
         loc="outside lower center",
@@ -449,8 +486,8 @@ def deviation_figure(run: Run, *, log: bool = True) -> Figure:
         _failure_title(ax, rf"{_plain(sim.cluster_names[j])} ($\delta$ = {check.limit:.4g} m)", [check])
         ax.set_ylabel("deviation (m)")
     handles = [
-        Line2D([], [], color="#444444", lw=0.6, alpha=0.6, label="each follower"),
-        Line2D([], [], color="#444444", lw=1.4, label="largest in the cluster (leaders too), every step"),
+        Line2D([], [], color=_KEY_COLOUR, lw=0.6, alpha=0.6, label="each follower"),
+        Line2D([], [], color=_KEY_COLOUR, lw=1.4, label="largest in the cluster (leaders too), every step"),
         Line2D([], [], color=LIMIT_COLOUR, lw=1.0, ls="--", label=r"$\delta$"),
     ]
     if not all(result.check(AuditCheckKind.DEVIATION, j).passed for j in range(m)):
@@ -584,8 +621,9 @@ FIGURES: dict[str, FigureInfo] = {
             "paths",
             "Leader paths and formations",
             "The airspace and its no-fly zones; each cluster's start (solid) and goal (dashed) leading "
-            "triangle and formation, its leaders' planned paths and, on the right, the formations flown "
-            "at four times (paper Figs. 7 and 10).",
+            "triangle and formation, its leaders' planned paths (dotted; a hollow circle, square or diamond "
+            "at the waypoints of leader 1, 2 or 3) and, on the right, the formations flown at four times "
+            "(solid) (paper Figs. 7 and 10).",
             paths_figure,
             False,
         ),
