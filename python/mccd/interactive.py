@@ -49,6 +49,8 @@ _DECIMALS = 3  # mm: positions and deviations are rounded to this in the file
 # plotly's names for mccd.style's line styles and (hollow) waypoint markers
 _DASH = {"solid": "solid", "dashed": "dash", "dotted": "dot"}
 _OPEN_MARKER = {"o": "circle-open", "s": "square-open", "D": "diamond-open"}
+_KEY_COLOUR = "#444444"  # the legend's key to the styles: not a cluster's colour
+_KEY_RANK = 2000  # after the clusters (plotly's default legendrank is 1000)
 
 
 def _frames(sample_time: np.ndarray) -> np.ndarray:
@@ -134,6 +136,45 @@ def _static_traces(run: Run) -> list[dict[str, Any]]:
     return traces
 
 
+def _key_traces(run: Run) -> list[dict[str, Any]]:
+    """Legend entries without data that say what each marker and line style means (in grey)."""
+    line = {"color": _KEY_COLOUR, "width": 1.5}
+    entries: list[tuple[str, dict[str, Any]]] = [
+        ("leader", {"mode": "markers", "marker": {"color": _KEY_COLOUR, "size": 10, "symbol": "triangle-up"}}),
+        ("follower", {"mode": "markers", "marker": {"color": _KEY_COLOUR, "size": 6}}),
+        ("leading triangle (start, flown)", {"mode": "lines", "line": {**line, "dash": _DASH[TRIANGLE_LINE]}}),
+        ("goal triangle", {"mode": "lines", "line": {**line, "dash": _DASH[GOAL_LINE]}}),
+    ]
+    if run.plan is not None:
+        entries += [
+            (
+                f"leader {l + 1} path (planned)",
+                {
+                    "mode": "lines+markers",
+                    "line": {**line, "width": 1, "dash": _DASH[PATH_LINE]},
+                    "marker": {"color": _KEY_COLOUR, "size": 6, "symbol": _OPEN_MARKER[marker]},
+                },
+            )
+            for l, marker in enumerate(LEADER_WAYPOINT_MARKERS)
+        ]
+    if run.scenario.spec.nfz:
+        entries.append(
+            ("no-fly zone", {"mode": "lines", "fill": "toself", "fillcolor": NFZ_FACE, "line": {"color": NFZ_EDGE}})
+        )
+    return [
+        {
+            "type": "scatter",
+            "x": [None],
+            "y": [None],
+            "name": name,
+            "legendrank": _KEY_RANK,
+            "hoverinfo": "skip",
+            **style,
+        }
+        for name, style in entries
+    ]
+
+
 def _initial_traces(run: Run) -> list[dict[str, Any]]:
     """Without a simulation: each cluster at its start, as the dynamic traces would show it."""
     traces = []
@@ -217,11 +258,12 @@ def flight_view(run: Run) -> dict[str, Any]:
         "margin": {"l": 60, "r": 20, "t": 60, "b": 40},
         "xaxis": {"title": {"text": "x (m)"}, "range": [a.xmin - pad, a.xmax + pad], "constrain": "domain", **_AXIS},
         "yaxis": {"title": {"text": "y (m)"}, "range": [a.ymin - pad, a.ymax + pad], "scaleanchor": "x", **_AXIS},
-        "legend": {"orientation": "h", "y": -0.08},
+        # Beside the map, top right: below it, the legend would cover the slider's "t = ... s".
+        "legend": {"orientation": "v", "x": 1.02, "xanchor": "left", "y": 1.0, "yanchor": "top"},
         "hovermode": "closest",
     }
     if sim is None:
-        return {"data": static + _initial_traces(run), "layout": layout, "frames": []}
+        return {"data": static + _initial_traces(run) + _key_traces(run), "layout": layout, "frames": []}
 
     result = audit(sim, scenario)
     deltas = [result.check(AuditCheckKind.DEVIATION, j).limit for j in range(sim.num_clusters)]
@@ -273,7 +315,7 @@ def flight_view(run: Run) -> dict[str, Any]:
             ],
         }
     ]
-    return {"data": static + at(int(indices[0]), True), "layout": layout, "frames": frames}
+    return {"data": static + at(int(indices[0]), True) + _key_traces(run), "layout": layout, "frames": frames}
 
 
 def flight_view_html(run: Run, *, full_html: bool, view: dict[str, Any] | None = None) -> str:

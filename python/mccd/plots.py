@@ -592,7 +592,8 @@ def clearance_figure(run: Run) -> Figure:
         _first_failures(ax, checks, sim.duration)
         _failure_title(ax, title, checks)
         ax.set_ylabel(ylabel)
-        ax.legend(loc="lower right", ncols=2)
+        # Beside the panel, not on it: inside, it would cover a curve wherever one runs.
+        ax.legend(loc="upper left", bbox_to_anchor=(1.01, 1.0), borderaxespad=0.0)
     axes[-1].set_xlabel("time (s)")
     axes[-1].set_xlim(float(t[0]), float(t[-1]))
     return fig

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.collections import LineCollection, PathCollection, PolyCollection
 from matplotlib.colors import to_hex
 from matplotlib.lines import Line2D
@@ -128,7 +129,7 @@ def test_violations_have_the_failure_colour_in_every_picture():
 
 
 # --------------------------------------------------------------------------------------------
-# Line styles: one meaning each, said in the legend
+# Line styles: one meaning each, said in the legend; legends beside what they explain
 
 
 _NAMES = {"-": "solid", "--": "dashed", ":": "dotted", "-.": "dashdot"}
@@ -140,7 +141,7 @@ def _style(ls: str) -> str:
 
 @pytest.fixture(scope="module")
 def case2(tmp_path_factory) -> mccd.Run:
-    """Paper case 2 (about 0.2 s without a report)."""
+    """Paper case 2 (about 0.2 s without a report): the run where the clearance legend covered a curve."""
     out = tmp_path_factory.mktemp("case2")
     outcome = mccd.run_pipeline(SCENARIOS / "paper_case2.toml", out, report=False, progress=False)
     assert outcome.status == "ok"
@@ -174,6 +175,35 @@ def test_each_line_style_of_the_paths_figure_means_one_thing_and_the_legend_says
     assert "goal" in next(iter(meanings[GOAL_LINE])) and "path" in next(iter(meanings[PATH_LINE]))
 
 
+def _overlaps(a, b) -> bool:
+    return a.x0 < b.x1 and b.x0 < a.x1 and a.y0 < b.y1 and b.y0 < a.y1
+
+
+@pytest.mark.parametrize("name", ["clearances", "lambdas", "deviation", "positions"])
+def test_no_legend_covers_a_curve(case2, name):
+    fig = plots.FIGURES[name].function(case2)
+    canvas = FigureCanvasAgg(fig)
+    with plots._style():  # drawn as the files are, fonts and layout included
+        canvas.draw()
+    renderer = canvas.get_renderer()
+    for ax in fig.axes:
+        legend = ax.get_legend()
+        if legend is None:
+            continue
+        box = legend.get_window_extent(renderer)
+        for line in ax.lines:
+            if line.get_transform() != ax.transData:
+                continue  # limits and waypoint times: axhline / axvline across the whole panel
+            points = line.get_transform().transform(line.get_xydata())
+            inside = (
+                (points[:, 0] > box.x0) & (points[:, 0] < box.x1) & (points[:, 1] > box.y0) & (points[:, 1] < box.y1)
+            )
+            assert not inside.any(), f"{name}, '{ax.get_title(loc='left')}': the legend covers '{line.get_label()}'"
+    if name == "clearances":  # beside each panel, clear of anything drawn in it
+        for ax in fig.axes:
+            assert not _overlaps(ax.get_legend().get_window_extent(renderer), ax.get_window_extent(renderer))
+
+
 def test_the_gif_and_the_flight_view_use_the_same_line_styles(case2):
     scene = animation._Scene(case2, flight_frames(case2.sim, case2.scenario, 2), 30)
     collections = scene.figure.axes[0].collections
@@ -200,3 +230,13 @@ def test_the_gif_and_the_flight_view_use_the_same_line_styles(case2):
         "goal": {plotly_dash[GOAL_LINE]},
         "path": {plotly_dash[PATH_LINE]},
     }
+
+
+def test_the_flight_view_has_a_key_to_its_styles_beside_the_map(case2):
+    view = interactive.flight_view(case2)
+    shown = [t["name"] for t in view["data"] if t.get("showlegend", True)]
+    for words in ("leader", "follower", "leading triangle", "goal triangle", "leader 1 path", "no-fly zone"):
+        assert any(name.startswith(words) for name in shown), (words, shown)
+    legend = view["layout"]["legend"]
+    # Right of the plotting area (paper x > 1), vertical: below it, it covered the slider's "t = 0.0 s".
+    assert legend["orientation"] == "v" and legend["x"] >= 1.0 and legend["xanchor"] == "left"
