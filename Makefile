@@ -2,8 +2,10 @@
 SHELL := /bin/bash
 VENV ?= .venv
 PY := $(VENV)/bin/python
+# chromium and chromium-driver: the browser tests of report.html and flight.html (tests/python/test_browser.py).
 APT_PACKAGES := libeigen3-dev libompl-dev doctest-dev ccache \
-                libboost-serialization-dev libboost-filesystem-dev libboost-system-dev
+                libboost-serialization-dev libboost-filesystem-dev libboost-system-dev \
+                chromium chromium-driver
 SCENARIO ?= scenarios/paper_case2.toml
 JOBS ?= 2
 # One compiler for every build (make's CXX: g++ unless set): CMake alone would pick c++ and pip's
@@ -54,9 +56,10 @@ test-no-ompl: venv
 	$(VENV)/bin/cmake --build build/cpp-no-ompl -j $(JOBS)
 	cd build/cpp-no-ompl && ../../$(VENV)/bin/ctest --output-on-failure -j $(JOBS) -E brute-force
 
-# pytest-xdist: JOBS worker processes (the suite is single-threaded, one test at a time per worker).
+# pytest-xdist: JOBS worker processes (the suite is single-threaded, one test at a time per worker);
+# loadgroup keeps the tests of an xdist_group on one worker (the browser tests share their runs and browser).
 test-python: install
-	$(PY) -m pytest -q -n $(JOBS)
+	$(PY) -m pytest -q -n $(JOBS) --dist loadgroup
 
 # The long suite (docs/testing.md#long-suite), on demand: MCCD_LONG=1 makes the randomised suites
 # bigger: 10^6 adversarial certifier steps against the exact oracle, and the A* differential test
