@@ -21,7 +21,7 @@ run: install
 
 test: test-cpp test-python
 
-# The README's animation: make run's flight.gif, smaller (6 fps, 8 s, 60 dpi: about 0.45 MB).
+# The README's animation: make run's flight.gif, smaller (6 fps, 8 s, 60 dpi: about 0.53 MB).
 readme-gif: SCENARIO := scenarios/paper_case2.toml
 readme-gif: run
 	$(VENV)/bin/mccd animate out/paper_case2 --out $(READMEGIF) --fps 6 --length 8 --dpi 60
