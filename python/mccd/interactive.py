@@ -25,7 +25,17 @@ from mccd import _core
 from mccd.atomic_write import write_text
 from mccd.audit import AuditCheckKind, audit
 from mccd.run_dir import FLIGHT_VIEW_FILE, Run
-from mccd.style import FAIL_COLOUR, NFZ_EDGE, NFZ_FACE, cluster_colour
+from mccd.style import (
+    AIRSPACE_EDGE,
+    FAIL_COLOUR,
+    GOAL_LINE,
+    LEADER_WAYPOINT_MARKERS,
+    NFZ_EDGE,
+    NFZ_FACE,
+    PATH_LINE,
+    TRIANGLE_LINE,
+    cluster_colour,
+)
 
 __all__ = ["DIV_ID", "MAX_FRAMES", "flight_view", "flight_view_html", "write_flight_view"]
 
@@ -36,6 +46,11 @@ DIV_ID = "mccd-flight-view"
 _FRAME_MS = 60  # play speed: 150 frames in 9 s
 _AXIS = {"gridcolor": "#E5E5E5", "zeroline": False, "linecolor": "#444444", "ticks": "outside"}
 _DECIMALS = 3  # mm: positions and deviations are rounded to this in the file
+# plotly's names for mccd.style's line styles and (hollow) waypoint markers
+_DASH = {"solid": "solid", "dashed": "dash", "dotted": "dot"}
+_OPEN_MARKER = {"o": "circle-open", "s": "square-open", "D": "diamond-open"}
+_KEY_COLOUR = "#444444"  # the legend's key to the styles: not a cluster's colour
+_KEY_RANK = 2000  # after the clusters (plotly's default legendrank is 1000)
 
 
 def _frames(sample_time: np.ndarray) -> np.ndarray:
@@ -59,7 +74,7 @@ def _static_traces(run: Run) -> list[dict[str, Any]]:
             "x": [a.xmin, a.xmax, a.xmax, a.xmin, a.xmin],
             "y": [a.ymin, a.ymin, a.ymax, a.ymax, a.ymin],
             "mode": "lines",
-            "line": {"color": "#222222", "width": 1},
+            "line": {"color": AIRSPACE_EDGE, "width": 1},
             "name": "airspace",
             "hoverinfo": "skip",
             "showlegend": False,
@@ -84,7 +99,7 @@ def _static_traces(run: Run) -> list[dict[str, Any]]:
         )
     for j, c in enumerate(run.scenario.clusters):
         colour = cluster_colour(j)
-        for label, triangle, dash in (("start", c.start, "solid"), ("goal", c.goal, "dash")):
+        for label, triangle, dash in (("start", c.start, TRIANGLE_LINE), ("goal", c.goal, GOAL_LINE)):
             x, y = _closed(np.asarray(triangle))
             traces.append(
                 {
@@ -92,7 +107,7 @@ def _static_traces(run: Run) -> list[dict[str, Any]]:
                     "x": x,
                     "y": y,
                     "mode": "lines",
-                    "line": {"color": colour, "width": 1, "dash": dash},
+                    "line": {"color": colour, "width": 1, "dash": _DASH[dash]},
                     "opacity": 0.6,
                     "name": _text(f"{c.name} {label}"),
                     "legendgroup": c.name,
@@ -109,8 +124,8 @@ def _static_traces(run: Run) -> list[dict[str, Any]]:
                         "x": w[:, l, 0].tolist(),
                         "y": w[:, l, 1].tolist(),
                         "mode": "lines+markers",
-                        "line": {"color": colour, "width": 1, "dash": "dot"},
-                        "marker": {"size": 4, "color": colour},
+                        "line": {"color": colour, "width": 1, "dash": _DASH[PATH_LINE]},
+                        "marker": {"size": 6, "color": colour, "symbol": _OPEN_MARKER[LEADER_WAYPOINT_MARKERS[l]]},
                         "opacity": 0.45,
                         "name": _text(f"{c.name} leader {l + 1} path"),
                         "legendgroup": c.name,
@@ -119,6 +134,45 @@ def _static_traces(run: Run) -> list[dict[str, Any]]:
                     }
                 )
     return traces
+
+
+def _key_traces(run: Run) -> list[dict[str, Any]]:
+    """Legend entries without data that say what each marker and line style means (in grey)."""
+    line = {"color": _KEY_COLOUR, "width": 1.5}
+    entries: list[tuple[str, dict[str, Any]]] = [
+        ("leader", {"mode": "markers", "marker": {"color": _KEY_COLOUR, "size": 10, "symbol": "triangle-up"}}),
+        ("follower", {"mode": "markers", "marker": {"color": _KEY_COLOUR, "size": 6}}),
+        ("leading triangle (start, flown)", {"mode": "lines", "line": {**line, "dash": _DASH[TRIANGLE_LINE]}}),
+        ("goal triangle", {"mode": "lines", "line": {**line, "dash": _DASH[GOAL_LINE]}}),
+    ]
+    if run.plan is not None:
+        entries += [
+            (
+                f"leader {l + 1} path (planned)",
+                {
+                    "mode": "lines+markers",
+                    "line": {**line, "width": 1, "dash": _DASH[PATH_LINE]},
+                    "marker": {"color": _KEY_COLOUR, "size": 6, "symbol": _OPEN_MARKER[marker]},
+                },
+            )
+            for l, marker in enumerate(LEADER_WAYPOINT_MARKERS)
+        ]
+    if run.scenario.spec.nfz:
+        entries.append(
+            ("no-fly zone", {"mode": "lines", "fill": "toself", "fillcolor": NFZ_FACE, "line": {"color": NFZ_EDGE}})
+        )
+    return [
+        {
+            "type": "scatter",
+            "x": [None],
+            "y": [None],
+            "name": name,
+            "legendrank": _KEY_RANK,
+            "hoverinfo": "skip",
+            **style,
+        }
+        for name, style in entries
+    ]
 
 
 def _initial_traces(run: Run) -> list[dict[str, Any]]:
@@ -204,11 +258,12 @@ def flight_view(run: Run) -> dict[str, Any]:
         "margin": {"l": 60, "r": 20, "t": 60, "b": 40},
         "xaxis": {"title": {"text": "x (m)"}, "range": [a.xmin - pad, a.xmax + pad], "constrain": "domain", **_AXIS},
         "yaxis": {"title": {"text": "y (m)"}, "range": [a.ymin - pad, a.ymax + pad], "scaleanchor": "x", **_AXIS},
-        "legend": {"orientation": "h", "y": -0.08},
+        # Beside the map, top right: below it, the legend would cover the slider's "t = ... s".
+        "legend": {"orientation": "v", "x": 1.02, "xanchor": "left", "y": 1.0, "yanchor": "top"},
         "hovermode": "closest",
     }
     if sim is None:
-        return {"data": static + _initial_traces(run), "layout": layout, "frames": []}
+        return {"data": static + _initial_traces(run) + _key_traces(run), "layout": layout, "frames": []}
 
     result = audit(sim, scenario)
     deltas = [result.check(AuditCheckKind.DEVIATION, j).limit for j in range(sim.num_clusters)]
@@ -260,7 +315,7 @@ def flight_view(run: Run) -> dict[str, Any]:
             ],
         }
     ]
-    return {"data": static + at(int(indices[0]), True), "layout": layout, "frames": frames}
+    return {"data": static + at(int(indices[0]), True) + _key_traces(run), "layout": layout, "frames": frames}
 
 
 def flight_view_html(run: Run, *, full_html: bool, view: dict[str, Any] | None = None) -> str:
