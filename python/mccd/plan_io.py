@@ -2,12 +2,17 @@
 of a plan's waypoints.
 
 ``waypoints[k][j][l]`` is leader ``l`` of cluster ``j`` at waypoint ``k`` (x, y in metres);
-``waypoints[0]`` is the start and the last one the goal. Unknown keys are allowed and kept.
+``waypoints[0]`` is the start and the last one the goal. The top level describes the plan in the
+file (its cost, the proven bound and gap, its refinement); ``search`` records what the planner's
+search returned before any refinement (`PlanSearch`). Files of the older layout, with the
+search's ``stats``, ``objective``, ``cost_kind`` and ``seed`` at the top level, read the same.
+Unknown keys are allowed and kept.
 """
 
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Annotated, Any, Literal, cast
@@ -25,11 +30,14 @@ __all__ = [
     "PLAN_FORMAT",
     "Plan",
     "PlanError",
+    "PlanSearch",
     "PlanStats",
+    "optimality_gap",
     "plan_cost",
     "plan_from_dict",
     "plan_to_dict",
     "read_plan",
+    "search_to_dict",
     "write_plan",
 ]
 
@@ -57,11 +65,21 @@ def _stat_field(kind: str) -> tuple[Any, None]:
     return (number, None)
 
 
-#: ``stats``: the planner's counters (``_core.PlanStats.FIELDS``, each optional); extra keys allowed.
+#: ``search.stats``: the planner's counters (``_core.PlanStats.FIELDS``, each optional); extra keys allowed.
 _STAT_FIELDS: dict[str, Any] = {name: _stat_field(kind) for name, kind, _doc in _core.PlanStats.FIELDS}
 PlanStats = create_model(
     "PlanStats", __config__=ConfigDict(strict=True, extra="allow", allow_inf_nan=False), **_STAT_FIELDS
 )
+
+NonNegative = Annotated[float, Field(ge=0)]
+#: The top-level keys of the layout before ``search`` (read, never written): the search's record.
+_OLD_SEARCH_KEYS = ("stats", "objective", "cost_kind", "seed")
+
+
+def _check_cost_kind(value: str) -> str:
+    if value not in list(_core.CostKind):
+        raise ValueError(f"cost_kind must be {' or '.join(_core.CostKind)}, got {value!r}")
+    return value
 
 
 class _Refinement(BaseModel):
@@ -69,9 +87,28 @@ class _Refinement(BaseModel):
 
     model_config = ConfigDict(strict=True, extra="allow", allow_inf_nan=False)
     input_planner: str
-    input_cost: Annotated[float, Field(ge=0)]
+    input_cost: NonNegative
     iterations: Annotated[int, Field(ge=0)]
-    time_s: Annotated[float, Field(ge=0)] = 0.0
+    time_s: NonNegative = 0.0
+
+
+class _Search(BaseModel):
+    """``search``: the planner's search and the plan it returned (`PlanSearch`)."""
+
+    model_config = ConfigDict(strict=True, extra="allow", allow_inf_nan=False)
+    cost_kind: str = _core.CostKind.JOINT.value
+    cost: NonNegative | None = None
+    objective: NonNegative | None = None
+    lower_bound: NonNegative | None = None
+    gap: float | None = None  # a measured ratio: rounding may make an optimum's gap -1e-16
+    steps: Annotated[int, Field(ge=0)] | None = None
+    seed: int | None = None
+    stats: PlanStats = PlanStats()  # type: ignore[valid-type]  # a model built from the C++ field list
+
+    @field_validator("cost_kind")
+    @classmethod
+    def _kind(cls, value: str) -> str:
+        return _check_cost_kind(value)
 
 
 class _PlanFile(BaseModel):
@@ -81,13 +118,23 @@ class _PlanFile(BaseModel):
     planner: str = "unknown"
     moves: int | None = None
     status: str = "solved"
-    cost: Annotated[float, Field(ge=0)] | None = None
-    lower_bound: Annotated[float, Field(ge=0)] | None = None
-    gap: Annotated[float, Field(ge=0)] | None = None
+    cost: NonNegative | None = None
+    lower_bound: NonNegative | None = None
+    gap: NonNegative | None = None
     refined: bool = False
     refinement: _Refinement | None = None
+    search: _Search | None = None
     waypoints: Annotated[list[Configuration], Field(min_length=1)]
-    stats: PlanStats = PlanStats()  # type: ignore[valid-type]  # a model built from the C++ field list
+    # The older layout's search record (`_OLD_SEARCH_KEYS`), validated under its own names.
+    stats: PlanStats | None = None  # type: ignore[valid-type]  # a model built from the C++ field list
+    objective: NonNegative | None = None
+    cost_kind: str | None = None
+    seed: int | None = None
+
+    @field_validator("cost_kind")
+    @classmethod
+    def _kind(cls, value: str | None) -> str | None:
+        return None if value is None else _check_cost_kind(value)
 
     @field_validator("moves")
     @classmethod
@@ -102,6 +149,15 @@ class _PlanFile(BaseModel):
             raise ValueError("refined is true exactly when the plan has a refinement record")
         return self
 
+    @model_validator(mode="after")
+    def _one_search_layout(self) -> _PlanFile:
+        old = [key for key in _OLD_SEARCH_KEYS if key in self.model_fields_set]
+        if self.search is not None and old:
+            raise ValueError(
+                f"{', '.join(old)}: the older layout of 'search' (the search's record); a file has one or the other"
+            )
+        return self
+
     @field_validator("waypoints")
     @classmethod
     def _same_cluster_count(cls, value: list[Any]) -> list[Any]:
@@ -111,16 +167,43 @@ class _PlanFile(BaseModel):
         return value
 
 
+@dataclass(frozen=True)
+class PlanSearch:
+    """What the planner's search returned, before any refinement: a plan file's ``search``.
+
+    ``cost`` is the P44 cost of the search's plan and ``objective`` its cost of ``cost_kind``, the
+    one the search optimised (equal for ``joint``); ``steps`` its number of steps. ``lower_bound``
+    is the search's own proven bound on the optimum of its own problem (the A*: its lattice, moves
+    and cost kind; ``stats["lower_bound"]``), so it bounds ``objective``, not a refined plan's cost;
+    None when none is proven (OMPL planners) or known. ``gap`` = objective / lower_bound - 1.
+    ``seed``: the OMPL planner's seed. ``stats``: the counters (``_core.PlanStats.FIELDS``).
+    ``extra`` holds the record's unknown keys, written back unchanged. All None when unknown (a
+    file of the older layout does not record a refined plan's search steps).
+    """
+
+    cost_kind: str = _core.CostKind.JOINT.value
+    cost: float | None = None
+    objective: float | None = None
+    lower_bound: float | None = None
+    gap: float | None = None
+    steps: int | None = None
+    seed: int | None = None
+    stats: dict[str, Any] = field(default_factory=dict)
+    extra: dict[str, Any] = field(default_factory=dict)
+
+
 @dataclass(frozen=True, eq=False)
 class Plan:
     """A plan: ``waypoints`` (K, m, 3, 2) in metres plus its metadata.
 
-    ``cost`` is the P44 path cost the planner reported (None when unknown); ``lower_bound`` a proven
-    lower bound on the P44 cost of every certified plan (``mccd.plan_lower_bounds``) and ``gap`` =
-    cost / lower_bound - 1, how far from optimal the plan can be at most (None when unknown).
-    ``refinement`` (when the plan was refined, ``mccd.refinement``): ``input_planner``,
-    ``input_cost``, ``iterations``, ``time_s``. ``extra`` holds the file's unknown top-level keys,
-    written back unchanged.
+    Every number at this level describes these waypoints. ``cost`` is their P44 path cost (None when
+    unknown); ``lower_bound`` a proven lower bound on the P44 cost of every certified plan
+    (``mccd.plan_lower_bounds``) and ``gap`` = cost / lower_bound - 1, how far from optimal the plan
+    can be at most (None when unknown). ``planner``, ``moves`` and ``status`` say which search found
+    the plan (its planner, move set, and how it ended), and ``search`` what that search returned
+    (`PlanSearch`; None when not recorded). ``refinement`` (when the plan was refined off the
+    search's path, ``mccd.refinement``): ``input_planner``, ``input_cost``, ``iterations``,
+    ``time_s``, ``seed``. ``extra`` holds the file's unknown top-level keys, written back unchanged.
     """
 
     waypoints: np.ndarray
@@ -129,11 +212,11 @@ class Plan:
     moves: int | None = None
     status: str = "solved"
     cost: float | None = None
-    stats: dict[str, Any] = field(default_factory=dict)
     extra: dict[str, Any] = field(default_factory=dict)
     lower_bound: float | None = None
     gap: float | None = None
     refinement: dict[str, Any] | None = None
+    search: PlanSearch | None = None
 
     def __post_init__(self) -> None:
         waypoints = np.array(self.waypoints, dtype=float)
@@ -169,6 +252,14 @@ def plan_cost(waypoints: np.ndarray, kind: str = _core.CostKind.JOINT) -> float:
     return _core.path_cost(np.asarray(waypoints, dtype=float), kind)
 
 
+def optimality_gap(cost: float | None, bound: float | None) -> float | None:
+    """cost / bound - 1: the plan is at most this fraction above the optimum (None without a cost or
+    a positive finite bound, e.g. when start = goal)."""
+    if cost is None or bound is None or not (bound > 0 and math.isfinite(bound) and math.isfinite(cost)):
+        return None
+    return cost / bound - 1.0
+
+
 def plan_from_dict(data: Any, source: str = "<dict>") -> Plan:
     """Validates a parsed plan mapping. Throws PlanError naming ``source`` and the field path."""
     try:
@@ -180,26 +271,86 @@ def plan_from_dict(data: Any, source: str = "<dict>") -> Plan:
             for e in errors
         ]
         raise PlanError("\n".join(lines), field=format_path(tuple(errors[0]["loc"])) or None) from None
+    waypoints = np.array(parsed.waypoints, dtype=float)
+    refinement = None if parsed.refinement is None else parsed.refinement.model_dump()
+    if parsed.search is not None:
+        s = parsed.search
+        search: PlanSearch | None = PlanSearch(
+            cost_kind=s.cost_kind,
+            cost=s.cost,
+            objective=s.objective,
+            lower_bound=s.lower_bound,
+            gap=s.gap,
+            steps=s.steps,
+            seed=s.seed,
+            stats=_dump_stats(s.stats),
+            extra=dict(s.model_extra or {}),
+        )
+    else:
+        search = _old_layout_search(parsed, refinement, len(waypoints) - 1)
     return Plan(
-        waypoints=np.array(parsed.waypoints, dtype=float),
+        waypoints=waypoints,
         scenario=parsed.scenario,
         planner=parsed.planner,
         moves=parsed.moves,
         status=parsed.status,
         cost=parsed.cost,
-        stats=cast(BaseModel, parsed.stats).model_dump(exclude_unset=True),
         extra=dict(parsed.model_extra or {}),
         lower_bound=parsed.lower_bound,
         gap=parsed.gap,
-        refinement=None if parsed.refinement is None else parsed.refinement.model_dump(),
+        refinement=refinement,
+        search=search,
     )
+
+
+def _dump_stats(stats: Any) -> dict[str, Any]:
+    return cast(BaseModel, stats).model_dump(exclude_unset=True)
+
+
+def _old_layout_search(parsed: _PlanFile, refinement: dict[str, Any] | None, steps: int) -> PlanSearch | None:
+    """The search record of a file written before ``search`` existed: its top-level ``stats``,
+    ``objective``, ``cost_kind`` and ``seed`` were the search's (also in a refined plan, whose
+    ``cost`` and ``lower_bound`` were the refined plan's); None when it has none of them."""
+    if not any(key in parsed.model_fields_set for key in _OLD_SEARCH_KEYS):
+        return None
+    stats: dict[str, Any] = {} if parsed.stats is None else _dump_stats(parsed.stats)
+    bound = stats.get("lower_bound")
+    objective = parsed.objective
+    return PlanSearch(
+        cost_kind=parsed.cost_kind or _core.CostKind.JOINT.value,
+        # A refined plan's waypoints are not the search's: its cost is the refinement's input.
+        cost=parsed.cost if refinement is None else refinement["input_cost"],
+        objective=objective,
+        lower_bound=bound,
+        gap=optimality_gap(objective, bound),
+        steps=steps if refinement is None else None,
+        seed=parsed.seed,
+        stats=stats,
+    )
+
+
+def search_to_dict(search: PlanSearch) -> dict[str, Any]:
+    """The JSON-ready mapping of a plan's ``search`` record (the documented key order, then the extra keys)."""
+    # The counters in the C++ declaration order, then any extra keys: equal plans give equal bytes.
+    known = [name for name, _kind, _doc in _core.PlanStats.FIELDS if name in search.stats]
+    stats = {name: search.stats[name] for name in known + sorted(set(search.stats) - set(known))}
+    out: dict[str, Any] = {
+        "cost_kind": search.cost_kind,
+        "cost": search.cost,
+        "objective": search.objective,
+        "lower_bound": search.lower_bound,
+        "gap": search.gap,
+        "steps": search.steps,
+        "seed": search.seed,
+        "stats": stats,
+    }
+    for key, value in search.extra.items():
+        out.setdefault(key, value)
+    return out
 
 
 def plan_to_dict(plan: Plan) -> dict[str, Any]:
     """The JSON-ready mapping of ``plan`` (the documented key order, then the extra keys)."""
-    # The counters in the C++ declaration order, then any extra keys: equal plans give equal bytes.
-    known = [name for name, _kind, _doc in _core.PlanStats.FIELDS if name in plan.stats]
-    stats = {name: plan.stats[name] for name in known + sorted(set(plan.stats) - set(known))}
     out: dict[str, Any] = {
         "format": PLAN_FORMAT,
         "scenario": plan.scenario,
@@ -211,8 +362,8 @@ def plan_to_dict(plan: Plan) -> dict[str, Any]:
         "gap": plan.gap,
         "refined": plan.refined,
         "refinement": plan.refinement,
+        "search": None if plan.search is None else search_to_dict(plan.search),
         "waypoints": plan.waypoints.tolist(),
-        "stats": stats,
     }
     for key, value in plan.extra.items():
         out.setdefault(key, value)

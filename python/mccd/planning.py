@@ -21,12 +21,12 @@ from __future__ import annotations
 
 import math
 from collections.abc import Callable
-from typing import Any, Literal
+from typing import Literal
 
 from mccd import _core
 from mccd._boundary import integer, real
 from mccd._core import ErrorCode
-from mccd.plan_io import Plan
+from mccd.plan_io import Plan, PlanSearch, optimality_gap
 from mccd.scenario import Scenario
 
 __all__ = [
@@ -39,6 +39,7 @@ __all__ = [
     "plan",
     "plan_result_to_plan",
     "planner_grid",
+    "search_record",
 ]
 
 #: The grid A*'s planner name.
@@ -260,8 +261,10 @@ def plan_result_to_plan(
 ) -> Plan:
     """A ``Plan`` (for ``write_plan``) from a solved ``PlanResult``; raises ValueError otherwise.
 
-    ``moves`` defaults to ``PlannerSettings()``'s. OMPL plans are off the grid: their ``moves`` is None,
-    and ``seed`` (when given) is recorded.
+    Its cost, steps, lower bound (``lower_bound(scenario)``) and gap are the waypoints'; its
+    ``search`` (`search_record`) what the search returned. ``moves`` defaults to
+    ``PlannerSettings()``'s. OMPL plans are off the grid: their ``moves`` is None, and ``seed``
+    (when given) is recorded.
     """
     if not result.has_plan:
         raise _core.InvalidInputError(
@@ -269,12 +272,6 @@ def plan_result_to_plan(
         )
     cost = float(result.cost)
     bound = lower_bound(scenario)
-    stats: dict[str, int | float | None] = {
-        k: (v if not isinstance(v, float) or math.isfinite(v) else None) for k, v in result.stats.as_dict().items()
-    }
-    extra: dict[str, Any] = {"cost_kind": str(_core.CostKind(cost_kind)), "objective": float(result.objective)}
-    if seed is not None:
-        extra["seed"] = seed
     return Plan(
         waypoints=result.waypoints,
         scenario=scenario.name,
@@ -282,10 +279,34 @@ def plan_result_to_plan(
         moves=None if planner.startswith(OMPL_PREFIX) else (_core.PlannerSettings().moves if moves is None else moves),
         status=str(result.status),
         cost=cost,
-        stats=stats,
-        extra=extra,
         lower_bound=bound,
         gap=optimality_gap(cost, bound),
+        search=search_record(result, cost_kind=cost_kind, seed=seed),
+    )
+
+
+def search_record(
+    result: _core.PlanResult, *, cost_kind: str = _core.CostKind.JOINT, seed: int | None = None
+) -> PlanSearch:
+    """What a search returned, as a plan file's ``search`` records it (`mccd.plan_io.PlanSearch`):
+    its plan's cost, objective and steps (None without a plan), its own proven bound
+    (``stats.lower_bound`` when finite) and gap, its seed and counters (non-finite ones as None)."""
+    solved = bool(result.has_plan)
+    stats: dict[str, int | float | None] = {
+        k: (v if not isinstance(v, float) or math.isfinite(v) else None) for k, v in result.stats.as_dict().items()
+    }
+    bound = float(result.stats.lower_bound)
+    bound_or_none = bound if math.isfinite(bound) else None
+    objective = float(result.objective) if solved else None
+    return PlanSearch(
+        cost_kind=str(_core.CostKind(cost_kind)),
+        cost=float(result.cost) if solved else None,
+        objective=objective,
+        lower_bound=bound_or_none,
+        gap=optimality_gap(objective, bound_or_none),
+        steps=len(result.waypoints) - 1 if solved else None,
+        seed=seed,
+        stats=stats,
     )
 
 
@@ -294,11 +315,3 @@ def lower_bound(scenario: Scenario, checker: _core.StepChecker | None = None) ->
     (``plan_lower_bounds(...).best``; inf when a goal is unreachable)."""
     checker = scenario.step_checker() if checker is None else checker
     return float(_core.plan_lower_bounds(checker, scenario.start, scenario.goal, _core.CostKind.JOINT).best)
-
-
-def optimality_gap(cost: float, bound: float) -> float | None:
-    """cost / bound - 1: the plan is at most this fraction above the optimum (None without a
-    positive finite bound, e.g. when start = goal)."""
-    if not (bound > 0 and math.isfinite(bound) and math.isfinite(cost)):
-        return None
-    return cost / bound - 1.0

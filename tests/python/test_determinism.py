@@ -39,8 +39,8 @@ def _mccd(*words: str) -> None:
 def _plan_without_timings(path: Path) -> dict[str, Any]:
     data = json.loads(path.read_text())
     for name in PLAN_TIMINGS:
-        assert name in data["stats"], f"stats has no {name}: the list of timings is out of date"
-        data["stats"].pop(name)
+        assert name in data["search"]["stats"], f"stats has no {name}: the list of timings is out of date"
+        data["search"]["stats"].pop(name)
     # The time column of the cost trace is the clock too; its costs must agree.
     if "cost_trace" in data:
         data["cost_trace"] = [row[1:] for row in data["cost_trace"]]
@@ -67,7 +67,7 @@ def test_plans_are_identical_across_processes(tmp_path: Path, options: tuple[str
     # The timings are the only difference: with them put back the files are the same bytes.
     a, b = json.loads(first.read_text()), json.loads(second.read_text())
     for name in PLAN_TIMINGS:
-        b["stats"][name] = a["stats"][name]
+        b["search"]["stats"][name] = a["search"]["stats"][name]
     if "cost_trace" in a:
         b["cost_trace"] = [[ra[0], *rb[1:]] for ra, rb in zip(a["cost_trace"], b["cost_trace"], strict=True)]
     assert json.dumps(a, sort_keys=True) == json.dumps(b, sort_keys=True)

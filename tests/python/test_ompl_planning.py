@@ -74,7 +74,7 @@ def test_ompl_plans_on_the_paper_case_are_certified(planner):
     result = mccd.plan(scenario, planner=planner, time_limit=1.0, seed=5)
     assert result.status == "solved"
     plan = mccd.plan_result_to_plan(scenario, result, planner=planner, seed=5)
-    assert plan.moves is None and plan.extra["seed"] == 5
+    assert plan.moves is None and plan.search is not None and plan.search.seed == 5
     verification = mccd.verify_plan(scenario, plan)
     assert verification.valid, verification.violations
     assert verification.cost == pytest.approx(result.cost, rel=1e-12)
@@ -186,7 +186,7 @@ def test_cli_plan_with_an_ompl_planner_writes_a_plan_that_verifies(capsys, tmp_p
     assert code == 0, text
     assert "ompl-bitstar, seed 9" in text
     plan = read_plan(out)
-    assert plan.planner == "ompl-bitstar" and plan.moves is None and plan.extra["seed"] == 9
+    assert plan.planner == "ompl-bitstar" and plan.moves is None and plan.search is not None and plan.search.seed == 9
     code, text = _cli(capsys, "verify", scenario, "--plan", str(out))
     assert code == 0, text
 

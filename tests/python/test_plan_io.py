@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import math
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -31,7 +32,14 @@ def _plan(**kw) -> mccd.Plan:
         moves=8,
         status="solved",
         cost=mccd.plan_cost(WAYPOINTS),
-        stats={"expanded": 12, "generated": 340, "time_s": 0.5, "peak_memory_mb": 1.5},
+        search=mccd.PlanSearch(
+            cost=mccd.plan_cost(WAYPOINTS),
+            objective=mccd.plan_cost(WAYPOINTS),
+            lower_bound=mccd.plan_cost(WAYPOINTS),
+            gap=0.0,
+            steps=2,
+            stats={"expanded": 12, "generated": 340, "time_s": 0.5, "peak_memory_mb": 1.5},
+        ),
     )
     fields.update(kw)
     return mccd.Plan(**fields)
@@ -56,7 +64,8 @@ def test_round_trip_is_exact_and_byte_identical(tmp_path):
     assert back.waypoints.shape == (3, 2, 3, 2)
     assert (back.scenario, back.planner, back.moves, back.status) == ("paper_case1", "astar", 8, "solved")
     assert back.cost == plan.cost
-    assert back.stats == plan.stats
+    assert back.search is not None and plan.search is not None
+    assert back.search.stats == plan.search.stats and back.search.steps == 2 and back.search.cost == plan.cost
     assert back.extra == {"note": "hand-made", "history": [1, 2]}
     second = tmp_path / "b.json"
     mccd.write_plan(second, back)
@@ -74,22 +83,27 @@ def test_round_trip_is_exact_and_byte_identical(tmp_path):
         "gap",
         "refined",
         "refinement",
+        "search",
         "waypoints",
-        "stats",
     ]
+    assert list(data["search"]) == ["cost_kind", "cost", "objective", "lower_bound", "gap", "steps", "seed", "stats"]
 
 
 def test_extra_keys_are_allowed(tmp_path):
     data = _valid_dict()
-    data["stats"]["states_per_s"] = 1e6
+    data["search"]["stats"]["states_per_s"] = 1e6
+    data["search"]["heuristic"] = "p42"
     data["planner_settings"] = {"heuristic": "p42"}
     plan = mccd.read_plan(_write_json(tmp_path, data))
-    assert plan.stats["states_per_s"] == 1e6 and plan.extra["planner_settings"] == {"heuristic": "p42"}
+    assert plan.search is not None and plan.search.stats["states_per_s"] == 1e6
+    assert plan.search.extra == {"heuristic": "p42"} and plan.extra["planner_settings"] == {"heuristic": "p42"}
+    assert mccd.plan_to_dict(plan)["search"]["heuristic"] == "p42"
 
 
 def test_minimal_plan_gets_defaults(tmp_path):
     plan = mccd.read_plan(_write_json(tmp_path, {"format": "mccd-plan/1", "waypoints": WAYPOINTS.tolist()}))
     assert plan.cost is None and plan.status == "solved" and plan.num_steps == 2 and plan.num_clusters == 2
+    assert plan.search is None and mccd.plan_to_dict(plan)["search"] is None
 
 
 @pytest.mark.parametrize(
@@ -103,9 +117,25 @@ def test_minimal_plan_gets_defaults(tmp_path):
         (lambda d: d["waypoints"][0][0][0].__setitem__(0, "10"), "waypoints[0][0][0][0]", "valid number"),
         (lambda d: d.update(cost=-1.0), "cost", "greater than or equal to 0"),
         (lambda d: d.update(moves=6), "moves", "moves must be 8, 4 or null"),
-        (lambda d: d["stats"].update(expanded=1.5), "stats.expanded", "valid integer"),
+        (lambda d: d["search"]["stats"].update(expanded=1.5), "search.stats.expanded", "valid integer"),
+        (lambda d: d["search"].update(cost_kind="manhattan"), "search.cost_kind", "joint or sum"),
+        (lambda d: d["search"].update(lower_bound=-1.0), "search.lower_bound", "greater than or equal to 0"),
+        (lambda d: d.update(objective=1.0), "<root>", "objective: the older layout of 'search'"),
     ],
-    ids=["format", "no waypoints", "empty", "3 coords", "ragged", "string", "negative cost", "moves", "stats"],
+    ids=[
+        "format",
+        "no waypoints",
+        "empty",
+        "3 coords",
+        "ragged",
+        "string",
+        "negative cost",
+        "moves",
+        "stats",
+        "cost kind",
+        "search bound",
+        "both layouts",
+    ],
 )
 def test_invalid_plans_name_file_and_field(tmp_path, mutate, field, phrase):
     data = _valid_dict()
@@ -157,3 +187,46 @@ def test_costs():
     assert mccd.plan_cost(WAYPOINTS[:1]) == 0.0
     with pytest.raises(mccd.InvalidInputError, match="joint' or 'sum"):
         mccd.plan_cost(WAYPOINTS, "manhattan")
+
+
+# ------------------------------------------------------------------ the layout before `search`
+
+#: Plan files written by mccd at 466ee78 (paper case 2): the search's stats, objective, cost_kind
+#: and seed at the top level, also in a refined plan, beside the refined plan's cost and bound.
+OLD_PLANS = Path(__file__).parent / "data" / "plans_466ee78"
+SCENARIOS = Path(__file__).resolve().parents[2] / "scenarios"
+
+
+def test_an_old_refined_plan_reads_with_its_search_record_apart(tmp_path):
+    plan = mccd.read_plan(OLD_PLANS / "astar_refined.json")
+    assert plan.refined and plan.num_steps == 2
+    assert plan.cost == pytest.approx(190.2736, abs=1e-4) and plan.lower_bound == pytest.approx(190.2704, abs=1e-4)
+    search = plan.search
+    assert search is not None
+    # The stale top-level objective and stats.lower_bound were the A*'s lattice values: now the search's.
+    assert search.objective == search.lower_bound == search.cost == pytest.approx(210.7107, abs=1e-4)
+    assert search.cost_kind == "joint" and search.gap == 0.0 and search.stats["expanded"] == 9
+    assert search.steps is None  # the old layout did not record the search's steps of a refined plan
+    assert "objective" not in plan.extra and "cost_kind" not in plan.extra
+    # Written back in the new layout: the top level describes only the plan in the file.
+    mccd.write_plan(tmp_path / "new.json", plan)
+    data = json.loads((tmp_path / "new.json").read_text())
+    assert not {"stats", "objective", "cost_kind", "seed"} & set(data)
+    assert (
+        data["search"]["objective"] == search.objective and data["search"]["stats"]["lower_bound"] == search.objective
+    )
+    again = mccd.read_plan(tmp_path / "new.json")
+    assert again.search is not None and again.search.objective == search.objective
+    np.testing.assert_array_equal(again.waypoints, plan.waypoints)
+
+
+def test_old_grid_and_ompl_plans_read_and_still_verify():
+    scenario = mccd.load_scenario(SCENARIOS / "paper_case2.toml")
+    grid = mccd.read_plan(OLD_PLANS / "astar_grid.json")
+    assert not grid.refined and grid.search is not None
+    assert grid.search.steps == grid.num_steps == 9 and grid.search.cost == grid.cost
+    ompl = mccd.read_plan(OLD_PLANS / "ompl_rrtconnect.json")
+    assert ompl.moves is None and ompl.search is not None
+    assert ompl.search.seed == 1 and ompl.search.lower_bound is None and ompl.search.gap is None
+    for plan in (grid, ompl, mccd.read_plan(OLD_PLANS / "astar_refined.json")):
+        assert mccd.verify_plan(scenario, plan).valid

@@ -7,6 +7,7 @@ them. Each test is chosen to run in well under a few seconds.
 
 from __future__ import annotations
 
+import dataclasses
 import itertools
 
 import numpy as np
@@ -55,23 +56,12 @@ def _scenario(cache: dict, name: str) -> mccd.Scenario:
 
 def _plan_file_bytes(tmp_path, scenario, result, moves: int, name: str) -> bytes:
     plan = mccd.plan_result_to_plan(scenario, result, moves=moves)
-    stats = dict(plan.stats)
+    assert plan.search is not None
+    stats = dict(plan.search.stats)
     for timing in CLOCK_STATS:  # the only run-dependent values in a plan file
         stats[timing] = 0.0
     path = tmp_path / name
-    mccd.write_plan(
-        path,
-        mccd.Plan(
-            waypoints=plan.waypoints,
-            scenario=plan.scenario,
-            planner=plan.planner,
-            moves=plan.moves,
-            status=plan.status,
-            cost=plan.cost,
-            stats=stats,
-            extra=plan.extra,
-        ),
-    )
+    mccd.write_plan(path, dataclasses.replace(plan, search=dataclasses.replace(plan.search, stats=stats)))
     return path.read_bytes()
 
 
