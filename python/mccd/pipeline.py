@@ -26,7 +26,7 @@ from mccd.exit_codes import ExitCode
 from mccd.plan_io import Plan, write_plan
 from mccd.planning import ASTAR, OMPL_PREFIX, plan, plan_result_to_plan
 from mccd.planning import Progress as PlanProgress
-from mccd.records import clean, plan_file_record, plan_record, scenario_record, simulation_record
+from mccd.records import clean, plan_record, scenario_record, simulation_record
 from mccd.refinement import refine_if_joint
 from mccd.render import render_run, rendered_files
 from mccd.run_dir import (
@@ -199,7 +199,9 @@ def run_pipeline(
         _finish(outcome, planner, moves, cost, start, animation, report, progress)
         return outcome
 
-    outcome.plan = plan_result_to_plan(scenario, result, planner=planner, moves=moves, cost_kind=cost)
+    outcome.plan = plan_result_to_plan(
+        scenario, result, planner=planner, moves=moves, cost_kind=cost, seed=_seed(planner)
+    )
     if refine:
         outcome.plan = refine_if_joint(scenario, outcome.plan, cost)
         clock = _lap(timings, "refine", clock)
@@ -278,18 +280,23 @@ def _lap(timings: dict[str, float], name: str, since: float) -> float:
     return now
 
 
+def _seed(planner: str) -> int | None:
+    """The seed an OMPL planner ran with (the run takes OMPL's default), None for the A*."""
+    return _core.OmplSettings().seed if planner.startswith(OMPL_PREFIX) else None
+
+
 def _write_summary(outcome: RunOutcome, planner: str, moves: int, cost: str) -> None:
     result = outcome.plan_result
-    seed = _core.OmplSettings().seed if planner.startswith(OMPL_PREFIX) else None
     summary: dict[str, Any] = {
         "format": RUN_FORMAT,
         "scenario": scenario_record(outcome.scenario),
         "status": outcome.status,
         "exit_code": outcome.exit_code,
-        "plan": plan_record(result, planner=planner, moves=moves, cost_kind=cost, file=PLAN_FILE, seed=seed),
+        # What plan.json holds (refined or not, with its proven gap), and the search's own record.
+        "plan": plan_record(
+            result, outcome.plan, planner=planner, moves=moves, cost_kind=cost, file=PLAN_FILE, seed=_seed(planner)
+        ),
     }
-    if outcome.plan is not None:  # what plan.json holds: refined or not, with its proven gap
-        summary["plan"].update(plan_file_record(outcome.plan, planner_cost=float(result.cost)))
     if outcome.verification is not None:
         summary["verification"] = outcome.verification.to_dict()
     if outcome.timing is not None:

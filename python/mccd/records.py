@@ -14,8 +14,8 @@ from typing import Any
 import numpy as np
 
 from mccd import _core
-from mccd.plan_io import Plan
-from mccd.planning import OMPL_PREFIX
+from mccd.plan_io import Plan, search_to_dict
+from mccd.planning import OMPL_PREFIX, search_record
 from mccd.scenario import ClusterData, Scenario, ScenarioError
 from mccd.simulation import SimOutput, scenario_hash
 
@@ -23,7 +23,6 @@ __all__ = [
     "clean",
     "cluster_record",
     "error_record",
-    "plan_file_record",
     "plan_record",
     "scenario_record",
     "simulation_record",
@@ -76,6 +75,7 @@ def cluster_record(cluster: ClusterData) -> dict[str, Any]:
 
 def plan_record(
     result: _core.PlanResult,
+    plan: Plan | None,
     *,
     planner: str,
     moves: int | None,
@@ -83,42 +83,35 @@ def plan_record(
     file: str | None,
     seed: int | None = None,
 ) -> dict[str, Any]:
-    """A planner run: status, planner and settings, costs, steps, statistics (`PlanStats.as_dict`),
-    the plan file written (None when none was), and why there is no plan (diagnosis)."""
-    solved = bool(result.has_plan)  # a limit may end a run with the best plan it had
+    """A planner run and the plan it gave. The top level describes the plan written to ``file``
+    (refined or not): its cost, steps, proven lower bound and gap, refinement; all None (and
+    ``file`` None) when there is no plan, with the diagnosis of why. ``search`` is what the search
+    returned (`mccd.plan_io.PlanSearch`, the plan file's own ``search``) with its ``cost_trace``
+    and the planner library's ``notes``."""
     diagnosis = result.diagnosis
-    diagnosed = not solved and diagnosis.reason != _core.DiagnosisReason.NONE
+    diagnosed = plan is None and diagnosis.reason != _core.DiagnosisReason.NONE
+    search = None if plan is None else plan.search
+    if search is None:
+        search = search_record(result, cost_kind=cost_kind, seed=seed)
     return {
         "status": result.status,
         "planner": planner,
         "moves": None if planner.startswith(OMPL_PREFIX) else moves,
-        "cost_kind": cost_kind,
-        "cost": float(result.cost) if solved else None,
-        "objective": float(result.objective) if solved else None,
-        "steps": len(result.waypoints) - 1 if solved else None,
-        "stats": result.stats.as_dict(),
-        "file": file if solved else None,
-        "diagnosis": diagnosis.message if not solved else None,  # the message; "" when not diagnosed
+        "cost": None if plan is None else plan.cost,
+        "steps": None if plan is None else plan.num_steps,
+        "lower_bound": None if plan is None else plan.lower_bound,
+        "gap": None if plan is None else plan.gap,
+        "refined": plan is not None and plan.refined,
+        "refinement": None if plan is None else plan.refinement,
+        "file": None if plan is None else file,
+        "diagnosis": diagnosis.message if plan is None else None,  # the message; "" when not diagnosed
         "diagnosis_reason": str(diagnosis.reason) if diagnosed else None,
         "diagnosis_cluster": diagnosis.cluster if diagnosed and diagnosis.cluster >= 0 else None,
-        "seed": seed,
-        "cost_trace": result.cost_trace.tolist(),  # [seconds since the start, best P44 cost then]
-        "notes": list(result.notes),
-    }
-
-
-def plan_file_record(plan: Plan, *, planner_cost: float | None = None) -> dict[str, Any]:
-    """What a written plan file adds to its planner run's record: the plan's cost and steps (after
-    refinement, when refined), the planner's own cost, the proven lower bound and gap, and the
-    refinement record (None when not refined)."""
-    return {
-        "cost": plan.cost,
-        "steps": plan.num_steps,
-        "planner_cost": planner_cost,
-        "lower_bound": plan.lower_bound,
-        "gap": plan.gap,
-        "refined": plan.refined,
-        "refinement": plan.refinement,
+        "search": {
+            **search_to_dict(search),
+            "cost_trace": result.cost_trace.tolist(),  # [seconds since the start, best P44 cost then]
+            "notes": list(result.notes),
+        },
     }
 
 

@@ -20,9 +20,11 @@ from importlib import resources
 from pathlib import Path
 from typing import Any
 
-from mccd import __version__
+from mccd import __version__, _core
 from mccd.atomic_write import write_text
 from mccd.audit import AuditResult, audit
+from mccd.plan_io import Plan, PlanSearch
+from mccd.planning import OMPL_PREFIX
 from mccd.progress import Progress
 from mccd.run_dir import (
     ANIMATION_FILE,
@@ -133,17 +135,103 @@ def _scenario_section(run: Run) -> dict[str, Any]:
     }
 
 
+def _number(value: Any) -> str:
+    return f"{value:#.6g}" if isinstance(value, (int, float)) and not isinstance(value, bool) else "-"
+
+
+def _percent(gap: Any) -> str:
+    return f"{100 * gap:.3g} %" if isinstance(gap, (int, float)) else "-"
+
+
+def _search_facts(search: PlanSearch | None, planner: str) -> str:
+    """The search's own result: its plan and its proven bound on its own (lattice) problem."""
+    if search is None:
+        return "not recorded"
+    if search.steps is None and search.cost is None:
+        text = "no plan"
+    else:
+        steps = "" if search.steps is None else f"{search.steps} steps, "
+        text = f"{steps}cost {_number(search.cost)} (P44)"
+        if search.cost_kind != _core.CostKind.JOINT:
+            text += f", objective {_number(search.objective)} ({search.cost_kind} cost)"
+    if search.lower_bound is not None:
+        text += (
+            f"; proven bound on its own optimum ({planner}'s lattice, {search.cost_kind} cost) "
+            f"{_number(search.lower_bound)}, gap {_percent(search.gap)}"
+        )
+    elif planner.startswith(OMPL_PREFIX):
+        text += "; no bound of its own (a sampling-based planner)"
+    return text
+
+
+def _plan_summary(plan: Plan) -> str:
+    """One line: the search's plan -> the refined plan, and the proven bound and gap of the plan in the file,
+    e.g. "astar 9 steps, 210.711 -> refined 2 steps, 190.274; lower bound 190.270, gap 0.00166 %"."""
+    search = plan.search
+    found = plan.planner
+    if search is not None and (search.steps is not None or search.cost is not None):
+        found += f" {search.steps} steps," if search.steps is not None else ""
+        found += f" {_number(search.cost)}"
+    here = f"{plan.num_steps} steps, {_number(plan.cost)}"
+    if plan.refinement is not None:
+        r = plan.refinement
+        if search is None:
+            found = f"{r['input_planner']} {_number(r['input_cost'])}"
+        seed = r.get("seed", r["input_planner"])
+        origin = "" if seed == r["input_planner"] else f" (from the {seed} seed)"
+        text = f"{found} \u2192 refined{origin} {here}"
+    else:
+        text = f"{plan.planner} {here}, not refined"
+    if plan.lower_bound is not None:
+        text += f"; lower bound {_number(plan.lower_bound)}, gap {_percent(plan.gap)}"
+    return text
+
+
 def _plan_section(run: Run) -> dict[str, Any]:
-    plan = run.summary.get("plan", {})
-    stats = plan.get("stats") or {}
-    cost = plan.get("cost")
+    """The plan in the run's plan.json (refined or not) and, apart, what the search returned. A run
+    without a plan shows its search from summary.json (written before ``search`` existed: the
+    search's ``stats`` and ``cost_kind`` at the plan record's top)."""
+    record = run.summary.get("plan", {})
+    plan = run.plan
+    if plan is not None:
+        search = plan.search
+        planner, status, moves = plan.planner, plan.status, plan.moves
+        cost_kind = search.cost_kind if search is not None else "-"
+        stats = search.stats if search is not None else {}
+    else:
+        searched = record.get("search") or record
+        planner, status, moves = str(record.get("planner", "-")), str(record.get("status", "-")), record.get("moves")
+        cost_kind = str(searched.get("cost_kind", "-"))
+        stats = searched.get("stats") or {}
     facts = [
-        ("planner", str(plan.get("planner", "-"))),
-        ("status", str(plan.get("status", "-"))),
-        ("moves", str(plan.get("moves", "-"))),
-        ("cost kind", str(plan.get("cost_kind", "-"))),
-        ("steps", str(plan.get("steps")) if plan.get("steps") is not None else "-"),
-        ("cost (P44)", f"{cost:.6g}" if isinstance(cost, (int, float)) else "-"),
+        ("planner", planner),
+        ("status", status),
+        ("moves", "-" if moves is None else str(moves)),
+        ("cost kind", cost_kind),
+    ]
+    if plan is not None:
+        facts += [
+            ("plan", _plan_summary(plan)),
+            ("steps", str(plan.num_steps)),
+            ("cost (P44, m)", _number(plan.cost)),
+            ("lower bound (P44, m)", f"{_number(plan.lower_bound)}: no certified plan costs less"),
+            ("gap", f"{_percent(plan.gap)}: the plan is at most this far above the optimum"),
+            ("search", _search_facts(plan.search, plan.planner)),
+        ]
+        if plan.refinement is not None:
+            r = plan.refinement
+            seed = r.get("seed", r["input_planner"])
+            kept = "" if seed == r["input_planner"] else f"; the result kept is the refined {seed} seed"
+            facts.append(
+                (
+                    "refinement",
+                    f"{r['iterations']} convex programs, {r['time_s']:.3g} s, from the {r['input_planner']} plan "
+                    f"(cost {_number(r['input_cost'])}){kept}",
+                )
+            )
+        else:
+            facts.append(("refinement", "not refined"))
+    facts += [
         ("expanded / generated", f"{stats.get('expanded', '-')} / {stats.get('generated', '-')}"),
         ("planner time", f"{stats['time_s']:.4g} s" if isinstance(stats.get("time_s"), (int, float)) else "-"),
     ]

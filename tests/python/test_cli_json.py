@@ -124,12 +124,16 @@ def test_plan_json_solved_writes_the_plan_it_describes(capsys, tmp_path):
     record = doc["plan"]
     written = mccd.read_plan(out)
     assert record["status"] == "solved" and record["file"] == str(out)
-    assert record["planner"] == "astar" and record["moves"] == 8 and record["cost_kind"] == "joint"
+    assert record["planner"] == "astar" and record["moves"] == 8 and record["refined"] is False
     assert record["cost"] == pytest.approx(written.cost) and record["steps"] == written.num_steps
     assert record["cost"] == pytest.approx(mccd.plan_cost(written.waypoints))
-    assert set(record["stats"]) == {name for name, _kind, _doc in mccd.PlanStats.FIELDS}
-    assert record["diagnosis"] is None and record["diagnosis_reason"] is None and record["seed"] is None
-    assert record["cost_trace"][-1][1] == pytest.approx(record["cost"])
+    assert record["lower_bound"] == written.lower_bound and record["gap"] == written.gap
+    search = record["search"]  # the search's record, as the plan file holds it
+    assert {k: v for k, v in search.items() if k not in ("cost_trace", "notes")} == mccd.plan_to_dict(written)["search"]
+    assert search["cost_kind"] == "joint" and search["steps"] == written.num_steps and search["seed"] is None
+    assert set(search["stats"]) == {name for name, _kind, _doc in mccd.PlanStats.FIELDS}
+    assert record["diagnosis"] is None and record["diagnosis_reason"] is None
+    assert search["cost_trace"][-1][1] == pytest.approx(record["cost"])
 
 
 def test_plan_json_no_solution_exits_3_with_a_diagnosis(capsys, tmp_path):

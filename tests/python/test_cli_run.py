@@ -69,10 +69,13 @@ def test_run_paper_case2_writes_plan_sim_summary_and_report(capsys, tmp_path):
     assert f"certified: {steps} step(s)" in out
     assert summary["plan"]["cost"] == pytest.approx(summary["verification"]["cost"])
     assert summary["plan"]["refined"] is True and summary["plan"]["refinement"]["input_planner"] == "astar"
-    assert summary["plan"]["planner_cost"] == pytest.approx(210.7107, abs=1e-4)  # the grid optimum
-    assert summary["plan"]["lower_bound"] <= summary["plan"]["cost"] < summary["plan"]["planner_cost"]
+    search = summary["plan"]["search"]  # the A*'s own result, apart from the refined plan's
+    assert search["cost"] == search["objective"] == pytest.approx(210.7107, abs=1e-4)  # the grid optimum
+    assert search["steps"] == 9 and search["lower_bound"] == pytest.approx(search["cost"])
+    assert summary["plan"]["lower_bound"] <= summary["plan"]["cost"] < search["cost"]
     assert 0 <= summary["plan"]["gap"] < 1e-3
-    assert summary["plan"]["stats"]["expanded"] > 0
+    assert search["stats"]["expanded"] > 0
+    assert not {"stats", "objective", "cost_kind", "planner_cost"} & set(summary["plan"])
     assert summary["verification"]["certified"] is True
     assert summary["audit"]["passed"] is True
     clusters = summary["audit"]["clusters"]

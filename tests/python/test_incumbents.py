@@ -122,7 +122,9 @@ def test_cli_writes_the_incumbent_at_a_limit_and_exits_0(capsys, tmp_path):
     document = json.loads(capsys.readouterr().out)
     assert code == 0 and out.exists()
     assert document["plan"]["status"] == "expansion_limit" and document["plan"]["file"] == str(out)
-    assert document["plan"]["stats"]["lower_bound"] <= document["plan"]["cost"]
+    search = document["plan"]["search"]
+    assert search["lower_bound"] == search["stats"]["lower_bound"] <= search["objective"]
+    assert search["objective"] == pytest.approx(document["plan"]["cost"], rel=1e-12)
     assert mccd.read_plan(out).status == "expansion_limit"
     out.unlink()
     assert main(["plan", scenario, "--out", str(out), "--max-expansions", limit]) == 0
@@ -206,7 +208,8 @@ def test_anytime_from_the_scenario_and_the_command_line(capsys, tmp_path):
     assert main([*args, "--anytime"]) == 0
     document = json.loads(capsys.readouterr().out)
     assert document["plan"]["cost"] == pytest.approx(PAPER1_OPTIMUM, abs=1e-4)
-    assert document["plan"]["stats"]["lower_bound"] == pytest.approx(document["plan"]["objective"], rel=1e-12)
+    search = document["plan"]["search"]
+    assert search["lower_bound"] == pytest.approx(search["objective"], rel=1e-12)
     out.unlink()
     assert main([*args, "--no-anytime"]) == 0
-    assert json.loads(capsys.readouterr().out)["plan"]["stats"]["lower_bound"] < PAPER1_OPTIMUM * (1 - 1e-6)
+    assert json.loads(capsys.readouterr().out)["plan"]["search"]["lower_bound"] < PAPER1_OPTIMUM * (1 - 1e-6)

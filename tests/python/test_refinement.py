@@ -157,7 +157,7 @@ def test_a_refined_plan_flies_and_passes_the_audit_with_speed_timing(tmp_path: P
     assert outcome.audit is not None and outcome.audit.passed, outcome.audit
     assert outcome.summary["plan"]["refined"] is True
     assert outcome.summary["plan"]["gap"] < 0.01
-    assert outcome.summary["plan"]["planner_cost"] > outcome.summary["plan"]["cost"]
+    assert outcome.summary["plan"]["search"]["cost"] > outcome.summary["plan"]["cost"]
 
 
 # --- the convexity claim, against dense sampling ------------------------------------------------

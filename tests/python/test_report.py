@@ -16,7 +16,7 @@ import mccd
 from mccd.cli import main
 from mccd.render import RENDER_STAGES
 from mccd.run_dir import FIGURE_NAMES, FIGURES_DIR, FLIGHT_VIEW_FILE, REPORT_FILE
-from scenario_helpers import tiny, tiny_failing_audit, tiny_walled, write
+from scenario_helpers import SCENARIOS, tiny, tiny_failing_audit, tiny_walled, write
 
 # Scenario and cluster names are user text: HTML, a quote and mathtext's dollar must show as text.
 NASTY = 'tiny <script>alert("x")</script> & $5'
@@ -164,3 +164,66 @@ def test_a_new_run_removes_the_rendered_files_of_an_earlier_one(failing, tmp_pat
     mccd.run_pipeline(mccd.scenario_from_dict(tiny()), copy, report=False, progress=False)
     left = sorted(p.name for p in copy.rglob("*") if p.is_file())
     assert left == ["plan.json", "scenario.toml", "sim.npz", "summary.json"]
+
+
+def _old_layout(run_dir) -> None:
+    """Rewrites a run's plan.json and summary.json as mccd wrote them before ``search`` (466ee78):
+    the search's stats, objective and cost_kind at the top, beside the refined plan's cost."""
+    plan_path, summary_path = run_dir / "plan.json", run_dir / "summary.json"
+    data = json.loads(plan_path.read_text())
+    search = data.pop("search")
+    data.update(stats=search["stats"], cost_kind=search["cost_kind"], objective=search["objective"])
+    plan_path.write_text(json.dumps(data))
+    summary = json.loads(summary_path.read_text())
+    record = summary["plan"]
+    search = record.pop("search")
+    record.update({k: search[k] for k in ("stats", "cost_kind", "objective", "seed", "cost_trace", "notes")})
+    record["planner_cost"] = search["cost"]
+    summary_path.write_text(json.dumps(summary))
+
+
+def test_the_plan_table_says_the_plan_was_refined_and_from_what(tmp_path):
+    """Issue 26: the Plan table showed the refined plan's cost with the A*'s objective and lattice
+    bound under the plan's names. It now gives the search's plan, the refined one and its bound."""
+    from mccd.report import _plan_section
+
+    run_dir = tmp_path / "run"
+    mccd.run_pipeline(SCENARIOS / "paper_case2.toml", run_dir, report=False, progress=False)
+    facts = dict(_plan_section(mccd.load_run(run_dir))["facts"])
+    assert re.fullmatch(
+        r"astar 9 steps, 210\.711 \u2192 refined 2 steps, 190\.27\d; lower bound 190\.270, gap 0\.00\d+ %",
+        facts["plan"],
+    ), facts["plan"]
+    assert facts["steps"] == "2" and facts["cost (P44, m)"].startswith("190.27")
+    assert facts["lower bound (P44, m)"].startswith("190.270: ")
+    assert facts["search"].startswith("9 steps, cost 210.711 (P44); proven bound on its own optimum")
+    assert (
+        facts["refinement"].startswith("3 convex programs")
+        and "from the astar plan (cost 210.711)" in facts["refinement"]
+    )
+    assert facts["expanded / generated"] == "9 / 390"
+    # An earlier run directory, of the layout before `search`, gives the same table (the old files
+    # do not record the search's steps of a refined plan).
+    _old_layout(run_dir)
+    old = dict(_plan_section(mccd.load_run(run_dir))["facts"])
+    assert old["plan"] == facts["plan"].replace("astar 9 steps, ", "astar ")
+    assert {k: v for k, v in old.items() if k not in ("plan", "search")} == {
+        k: v for k, v in facts.items() if k not in ("plan", "search")
+    }
+
+
+def test_a_run_without_a_plan_shows_its_search_in_either_layout(tmp_path):
+    from mccd.report import _plan_section
+
+    run_dir = tmp_path / "run"
+    mccd.run_pipeline(mccd.scenario_from_dict(tiny_walled()), run_dir, report=False, progress=False)
+    facts = dict(_plan_section(mccd.load_run(run_dir))["facts"])
+    assert facts["status"] == "no_solution" and "plan" not in facts and facts["cost kind"] == "joint"
+    summary = json.loads((run_dir / "summary.json").read_text())
+    expanded = summary["plan"]["search"]["stats"]["expanded"]
+    assert facts["expanded / generated"].startswith(f"{expanded} / ")
+    record = summary["plan"]
+    search = record.pop("search")
+    record.update(stats=search["stats"], cost_kind=search["cost_kind"])
+    (run_dir / "summary.json").write_text(json.dumps(summary))
+    assert dict(_plan_section(mccd.load_run(run_dir))["facts"]) == facts

@@ -25,7 +25,7 @@ from mccd.cli.progress import add_progress_option, plan_progress, progress_wante
 from mccd.exit_codes import ExitCode, for_plan_status
 from mccd.plan_io import Plan, write_plan
 from mccd.planning import OMPL_PREFIX, plan, plan_result_to_plan
-from mccd.records import plan_file_record, plan_record, scenario_record
+from mccd.records import plan_record, scenario_record
 from mccd.scenario import load_scenario
 
 __all__ = ["register"]
@@ -119,9 +119,9 @@ def _plan(args: argparse.Namespace, console: Console) -> int:
     if args.json:
         for note in result.notes:
             print(f"note: {note}", file=sys.stderr)
-        record = plan_record(result, planner=args.planner, moves=moves, cost_kind=args.cost, file=args.out, seed=seed)
-        if plan_file is not None:
-            record.update(plan_file_record(plan_file, planner_cost=float(result.cost)))
+        record = plan_record(
+            result, plan_file, planner=args.planner, moves=moves, cost_kind=args.cost, file=args.out, seed=seed
+        )
         emit(
             {
                 "format": PLAN_RESULT_FORMAT,
@@ -158,5 +158,4 @@ def _print_result(
         if result.diagnosis.message:
             console.print(f"  {result.diagnosis.message}", markup=False, soft_wrap=True)
         return
-    objective = "" if plan_file.refined else f", objective {result.objective:.6g} ({args.cost})"
-    console.print(plan_line(plan_file, result) + f"{objective} -> {args.out}", markup=False, soft_wrap=True)
+    console.print(plan_line(plan_file) + f" -> {args.out}", markup=False, soft_wrap=True)

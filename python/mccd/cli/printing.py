@@ -2,13 +2,12 @@
 
 from __future__ import annotations
 
-import math
 import sys
 
 from rich.console import Console
 from rich.table import Table
 
-from mccd._core import CheckMode, PlanResult
+from mccd._core import CheckMode, CostKind, PlanStatus
 from mccd.audit import AuditCheckKind, AuditResult
 from mccd.plan_io import Plan
 from mccd.scenario import Scenario
@@ -40,26 +39,31 @@ def margins_table(scenario: Scenario) -> Table:
     return table
 
 
-def plan_line(plan: Plan, result: PlanResult) -> str:
-    """ "plan: K step(s), cost C (P44), lower bound B, gap G %", with the refinement when there was one."""
-    line = f"plan: {plan.num_steps} step(s), cost {plan.cost:.6g} (P44)"
+def plan_line(plan: Plan) -> str:
+    """ "plan: K step(s), cost C (P44), lower bound B, gap G %": the plan in the file; then, when a
+    limit ended the search, the search's own bound, and the refinement and its input when refined."""
+    line = f"plan: {plan.num_steps} step(s), cost {plan.cost:#.6g} (P44)"
     if plan.lower_bound is not None:
-        line += f", lower bound {plan.lower_bound:.6g}"
+        line += f", lower bound {plan.lower_bound:#.6g}"
     if plan.gap is not None:
         line += f", gap {100 * plan.gap:.3g} %"
-    if not result.solved and math.isfinite(result.stats.lower_bound):
+    search = plan.search
+    if search is not None and search.cost_kind != CostKind.JOINT and search.objective is not None:
+        line += f"; the search optimised the {search.cost_kind} cost: {search.objective:#.6g}"
+    if plan.status != PlanStatus.SOLVED and search is not None and search.lower_bound is not None:
         # A limit ended the search with its incumbent (docs/planning.md#incumbents).
+        within = f"within {100 * search.gap:.3g} % of " if search.gap is not None else "above "
         line += (
-            f"; {result.status}: the best plan found, within "
-            f"{100 * (result.objective / result.stats.lower_bound - 1):.3g} % of the grid optimum "
-            f"(>= {result.stats.lower_bound:.6g})"
+            f"; {plan.status}: the best plan found, {within}the search's lattice optimum "
+            f"(>= {search.lower_bound:#.6g}, {search.cost_kind} cost)"
         )
     if plan.refinement is not None:
         r = plan.refinement
-        seed = "" if r["seed"] == r["input_planner"] else f", from the {r['seed']} plan"
+        seed = "" if r.get("seed", r["input_planner"]) == r["input_planner"] else f", from the {r['seed']} plan"
+        steps = f"{search.steps} step(s), " if search is not None and search.steps is not None else ""
         line += (
-            f"; refined from {r['input_planner']}'s {len(result.waypoints) - 1} step(s), cost "
-            f"{r['input_cost']:.6g}{seed} ({r['iterations']} convex programs, {r['time_s']:.3f} s)"
+            f"; refined from {r['input_planner']}'s {steps}cost "
+            f"{r['input_cost']:#.6g}{seed} ({r['iterations']} convex programs, {r['time_s']:.3f} s)"
         )
     return line
 

@@ -96,7 +96,7 @@ def _run(args: argparse.Namespace, console: Console) -> int:
         console.print(f"no plan; summary -> {out / SUMMARY_FILE}", markup=False)
         _print_report(outcome.timings, out, console)
         return outcome.exit_code
-    console.print(plan_line(outcome.plan, result) + f" -> {out / PLAN_FILE}", markup=False, soft_wrap=True)
+    console.print(plan_line(outcome.plan) + f" -> {out / PLAN_FILE}", markup=False, soft_wrap=True)
     assert outcome.sim is not None and outcome.verification is not None and outcome.audit is not None
     assert outcome.timing is not None
     console.print(timing_line(outcome.timing), markup=False, soft_wrap=True)
