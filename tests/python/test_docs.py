@@ -111,6 +111,16 @@ def test_every_command_is_documented():
     assert [n for n in names if not re.search(rf"^mccd {n}\b", readme, flags=re.MULTILINE)] == []
 
 
+def test_every_sweep_column_is_documented():
+    """docs/studies.md's column table names every column of a sweep's results, and no other."""
+    from mccd.sweep.results import ROW_COLUMNS
+
+    page = (REPO / "docs" / "studies.md").read_text(encoding="utf-8")
+    table = page[page.index("### Columns") :].split("\n\n")[2]  # the heading, its paragraph, the table
+    documented = [name for line in table.splitlines()[2:] for name in re.findall(r"`(\w+)`", line.split("|")[1])]
+    assert sorted(documented) == sorted(ROW_COLUMNS)
+
+
 def test_slugs_follow_github():
     assert _slug("Theorem 1 margins") == "theorem-1-margins"
     assert _slug("Round-off and fail-closed") == "round-off-and-fail-closed"

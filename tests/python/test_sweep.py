@@ -153,7 +153,13 @@ def test_a_local_sweep_writes_every_row_the_tables_and_the_summary(tmp_path: Pat
     assert [r["status"] for r in outcome.rows] == ["ok"] * 4
     by_moves = {r["moves"]: r for r in outcome.rows}
     assert by_moves[4]["plan_cost"] > by_moves[8]["plan_cost"] > 0  # the 8-move lattice holds the 4-move plans
-    assert all(r["lower_bound"] == pytest.approx(r["plan_cost"]) for r in outcome.rows)  # optimal: no gap
+    for r in outcome.rows:  # plan only: the final plan is the A*'s, optimal on its lattice
+        assert r["refined"] is False and r["steps"] == r["search_steps"]
+        assert r["search_lower_bound"] == pytest.approx(r["search_objective"]) == pytest.approx(r["plan_cost"])
+        assert r["search_gap"] == pytest.approx(0.0, abs=1e-12)
+        assert r["lower_bound"] == pytest.approx(190.2704, abs=1e-4)  # the continuous bound
+        assert r["lower_bound"] <= r["plan_cost"]
+        assert r["gap"] == pytest.approx(r["plan_cost"] / r["lower_bound"] - 1)
     table = pyarrow.parquet.read_table(out / "results.parquet").to_pylist()
     assert stable(table) == stable(outcome.rows)
     csv = pyarrow.csv.read_csv(out / "results.csv").to_pylist()
@@ -185,6 +191,62 @@ stop_after = "audit"
     assert 0 < flown["max_deviation_ratio"] == max(flown["deviation_ratios"]) < 1
     assert (Path(flown["run_dir"]) / "sim.npz").is_file()
     assert Path(flown["run_dir"]).is_absolute()
+
+
+def test_every_row_is_read_from_the_final_plan_and_its_bound_is_below_its_cost(tmp_path: Path) -> None:
+    """Issue 26: paper case 2 x {astar, ompl-rrtconnect} x delta {0.1, 0.2}, flown. The A* rows gave
+    the refined plan's cost beside the lattice plan's bound (210.71 > 190.27), gap and steps; the
+    OMPL rows no bound at all. Now every row is its flown plan.json, and in every row, for every
+    planner and cost, each bound is at most the cost it bounds."""
+    points = [
+        *(
+            f'[[points]]\nplanner = "{planner}"\n"scenario.cluster.delta" = {delta}\ncost = "joint"\n'
+            for planner in ("astar", "ompl-rrtconnect")
+            for delta in (0.1, 0.2)
+        ),
+        '[[points]]\nplanner = "astar"\n"scenario.cluster.delta" = 0.1\ncost = "sum"\n',
+    ]
+    path = sweep_file(
+        tmp_path,
+        f"""
+name = "final_plans"
+[base]
+scenario = "{SCENARIOS / "paper_case2.toml"}"
+{"".join(points)}
+[run]
+stop_after = "audit"
+time_limit_s = 10
+""",
+    )
+    outcome = run_sweep(path, tmp_path / "out", workers=1, progress=False)
+    table = pyarrow.csv.read_csv(tmp_path / "out" / "results.csv").to_pylist()
+    assert [r["status"] for r in table] == ["ok"] * 5, [r["message"] for r in table]
+    for row in table:
+        plan = mccd.read_plan(Path(row["run_dir"]) / "plan.json")  # the plan that flew
+        assert plan.search is not None
+        assert row["plan_cost"] == pytest.approx(plan.cost, rel=1e-12) and row["steps"] == plan.num_steps
+        assert row["lower_bound"] == pytest.approx(plan.lower_bound, rel=1e-12)
+        assert row["gap"] == pytest.approx(plan.gap, rel=1e-9, abs=1e-15) and row["refined"] == plan.refined
+        assert row["lower_bound"] <= row["plan_cost"]  # the continuous bound bounds every certified plan
+        assert row["search_steps"] == plan.search.steps and row["search_objective"] == pytest.approx(
+            plan.search.objective
+        )
+        if row["search_lower_bound"] is not None:  # the search's own bound, in its own cost
+            assert row["search_lower_bound"] <= row["search_objective"] * (1 + 1e-12)
+    by = {(r["planner"], r["scenario.cluster.delta"], r["cost"]): r for r in table}
+    astar = by[("astar", 0.1, "joint")]  # the reported case: refined to 2 steps from the lattice's 9
+    assert astar["refined"] is True and astar["steps"] == 2 and astar["search_steps"] == 9
+    assert astar["search_lower_bound"] == pytest.approx(210.7107, abs=1e-4)  # of the lattice, not of this plan
+    assert astar["search_lower_bound"] > astar["plan_cost"]
+    assert astar["lower_bound"] == pytest.approx(190.2678, abs=1e-4) and 0 <= astar["gap"] < 1e-4
+    for delta in (0.1, 0.2):
+        ompl = by[("ompl-rrtconnect", delta, "joint")]
+        assert ompl["lower_bound"] is not None and ompl["gap"] is not None  # from its plan file
+        assert ompl["search_lower_bound"] is None and ompl["search_gap"] is None  # a sampling planner proves none
+    summed = by[("astar", 0.1, "sum")]  # not refined: the sum-cost plan flies; its bound is on the sum cost
+    assert summed["refined"] is False and summed["steps"] == summed["search_steps"]
+    assert summed["search_objective"] > summed["plan_cost"]  # the sum cost is at least the joint cost
+    assert outcome.rows[0]["point_id"] == table[0]["point_id"]
 
 
 def test_a_generated_base_with_list_values_and_an_impossible_point(tmp_path: Path) -> None:
@@ -287,6 +349,15 @@ def test_a_rerun_skips_the_stored_points_and_an_edit_reruns_them(tmp_path: Path)
     path.write_text(path.read_text().replace("time_limit_s = 20", "time_limit_s = 21"))  # another sweep
     edited = run_sweep(path, out, workers=1, progress=False)
     assert (edited.ran, edited.skipped) == (4, 0)
+    # Rows stored by an mccd whose columns meant something else (no row_format: lower_bound was the
+    # search's lattice bound) are not mixed into the tables: those points run again.
+    for stored in (out / POINTS_DIR).glob("*.json"):
+        data = json.loads(stored.read_text())
+        del data["row_format"]
+        stored.write_text(json.dumps(data))
+    assert stored_rows(out) == {}
+    rerun = run_sweep(path, out, workers=1, progress=False)
+    assert (rerun.ran, rerun.skipped) == (4, 0)
 
 
 def test_a_crash_inside_a_batch_is_pinned_on_its_point(tmp_path: Path, monkeypatch) -> None:

@@ -24,6 +24,7 @@ __all__ = [
     "RESULTS_CSV",
     "RESULTS_PARQUET",
     "ROW_COLUMNS",
+    "ROW_FORMAT",
     "axis_cell",
     "stored_rows",
     "write_rows",
@@ -31,6 +32,10 @@ __all__ = [
 ]
 
 POINTS_DIR = "points"
+#: What a stored row's columns mean, recorded in each points file. Files of another version (before
+#: 2, ``lower_bound`` and ``gap`` were the search's lattice values, beside a refined plan's cost) are
+#: not read back: a rerun runs those points again instead of mixing two meanings in one column.
+ROW_FORMAT = 2
 RESULTS_PARQUET = "results.parquet"
 RESULTS_CSV = "results.csv"
 
@@ -43,6 +48,11 @@ ROW_COLUMNS = (
     "lower_bound",
     "gap",
     "steps",
+    "refined",
+    "search_objective",
+    "search_lower_bound",
+    "search_gap",
+    "search_steps",
     "plan_time_s",
     "expansions",
     "generated",
@@ -69,11 +79,13 @@ def write_rows(out: Path, rows: Sequence[dict[str, Any]]) -> None:
     directory.mkdir(parents=True, exist_ok=True)
     clean = [{k: (None if isinstance(v, float) and not math.isfinite(v) else v) for k, v in r.items()} for r in rows]
     name = f"{rows[0]['point_id']}-{len(rows)}.json"
-    write_text(directory / name, json.dumps({"rows": clean}, sort_keys=True, allow_nan=False) + "\n")
+    stored = {"row_format": ROW_FORMAT, "rows": clean}
+    write_text(directory / name, json.dumps(stored, sort_keys=True, allow_nan=False) + "\n")
 
 
 def stored_rows(out: Path) -> dict[str, dict[str, Any]]:
-    """The rows stored so far, by point id; unreadable files (none are expected: writes are atomic) are skipped."""
+    """The rows stored so far, by point id. Unreadable files (none are expected: writes are atomic)
+    and files of another `ROW_FORMAT` are skipped."""
     rows: dict[str, dict[str, Any]] = {}
     directory = out / POINTS_DIR
     if not directory.is_dir():
@@ -83,7 +95,9 @@ def stored_rows(out: Path) -> dict[str, dict[str, Any]]:
             stored = json.loads(path.read_text(encoding="utf-8"))
         except (OSError, ValueError):
             continue
-        for row in stored.get("rows", []) if isinstance(stored, dict) else []:
+        if not isinstance(stored, dict) or stored.get("row_format") != ROW_FORMAT:
+            continue
+        for row in stored.get("rows", []):
             if isinstance(row, dict) and isinstance(row.get("point_id"), str):
                 rows[row["point_id"]] = row
     return rows
@@ -138,6 +152,11 @@ def _schema(rows: list[dict[str, Any]], axes: Sequence[str]) -> Any:
         "lower_bound": pa.float64(),
         "gap": pa.float64(),
         "steps": pa.int64(),
+        "refined": pa.bool_(),
+        "search_objective": pa.float64(),
+        "search_lower_bound": pa.float64(),
+        "search_gap": pa.float64(),
+        "search_steps": pa.int64(),
         "plan_time_s": pa.float64(),
         "expansions": pa.int64(),
         "generated": pa.int64(),

@@ -20,6 +20,7 @@ from pathlib import Path
 from typing import Any
 
 from mccd import _core
+from mccd.plan_io import Plan
 from mccd.run_dir import RunStatus
 from mccd.sweep.points import SweepBase, SweepPoint, point_scenario
 from mccd.sweep.spec import RUN_OPTIONS, SCENARIO_TWINS, Stage
@@ -113,28 +114,48 @@ def _host() -> dict[str, Any]:
     return {"host": platform.node(), "mccd_version": __version__, "ompl_version": str(_core.OMPL_VERSION)}
 
 
-def _plan_fields(result: _core.PlanResult, row: dict[str, Any]) -> None:
+def _plan_fields(result: _core.PlanResult, plan: Plan | None, cost_kind: str, row: dict[str, Any]) -> None:
+    """The row's plan columns, read from the final plan (the one written and, with ``audit``, flown:
+    refined or not) and its ``search`` record; the search's columns also when there is no plan."""
+    from mccd.planning import search_record
+
+    search = None if plan is None else plan.search
+    if search is None:
+        search = search_record(result, cost_kind=cost_kind)
     stats = result.stats
-    solved = bool(result.has_plan)
     row.update(
         plan_status=str(result.status),
-        plan_cost=float(result.cost) if solved else None,
-        lower_bound=float(stats.lower_bound) if stats.lower_bound < float("inf") else None,
-        steps=len(result.waypoints) - 1 if solved else None,
+        plan_cost=None if plan is None else plan.cost,
+        lower_bound=None if plan is None else plan.lower_bound,
+        gap=None if plan is None else plan.gap,
+        steps=None if plan is None else plan.num_steps,
+        refined=None if plan is None else plan.refined,
+        search_objective=search.objective,
+        search_lower_bound=search.lower_bound,
+        search_gap=search.gap,
+        search_steps=search.steps,
         plan_time_s=float(stats.time_s),
         expansions=int(stats.expanded),
         generated=int(stats.generated),
         peak_memory_mb=float(stats.peak_memory_mb),
     )
-    if solved and row["lower_bound"]:
-        row["gap"] = float(result.objective) / row["lower_bound"] - 1.0
 
 
 def _plan_only(scenario: Any, options: dict[str, Any], row: dict[str, Any]) -> None:
-    from mccd.planning import plan
+    from mccd.planning import ASTAR, plan, plan_result_to_plan
 
     result = plan(scenario, progress=False, **options)
-    _plan_fields(result, row)
+    cost_kind = options.get("cost", _core.CostKind.JOINT)
+    final = None
+    if result.has_plan:  # the plan `mccd plan` would write: not refined
+        final = plan_result_to_plan(
+            scenario,
+            result,
+            planner=options.get("planner", ASTAR),
+            moves=options.get("moves", scenario.spec.planner.moves),
+            cost_kind=cost_kind,
+        )
+    _plan_fields(result, final, cost_kind, row)
     solved = str(result.status) == str(_core.PlanStatus.SOLVED)
     row.update(status=OK if solved else str(result.status), message="")
 
@@ -143,10 +164,8 @@ def _whole_pipeline(scenario: Any, options: dict[str, Any], out: Path, row: dict
     from mccd.pipeline import run_pipeline
 
     outcome = run_pipeline(scenario, out, report=False, animation=False, progress=False, **options)
-    _plan_fields(outcome.plan_result, row)
+    _plan_fields(outcome.plan_result, outcome.plan, options.get("cost", _core.CostKind.JOINT), row)
     row.update(status=str(outcome.status), message="", run_dir=str(out))
-    if outcome.plan is not None and outcome.plan.cost is not None:
-        row["plan_cost"] = float(outcome.plan.cost)  # refined or not: the plan that flew
     if outcome.verification is not None:
         row["certified"] = bool(outcome.verification.valid)
     if outcome.audit is not None:
