@@ -149,14 +149,10 @@ def _require_sim(run: Run, figure: str) -> SimOutput:
 
 
 def _waypoint_times(run: Run) -> np.ndarray:
-    """(K,) times of the plan's waypoints (s); [0] without a plan."""
-    if run.sim is not None:
-        durations = run.sim.step_durations if run.sim.waypoints.shape[0] > 1 else np.zeros(0)
-    elif run.plan is not None and run.plan.num_steps > 0:
-        durations = run.scenario.step_durations(run.plan.num_steps)
-    else:
-        durations = np.zeros(0)
-    return np.concatenate([[0.0], np.cumsum(durations)])
+    """(K,) times of the plan's waypoints (s), with the durations the run flew; [0] without a plan."""
+    if run.plan is None or run.plan.num_steps == 0:
+        return np.zeros(1)
+    return np.concatenate([[0.0], np.cumsum(run.step_durations().durations)])
 
 
 def _mark_waypoints(ax: Axes, times: np.ndarray) -> None:

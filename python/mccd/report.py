@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from mccd import __version__
+from mccd._core import InvalidInputError
 from mccd.atomic_write import write_text
 from mccd.audit import AuditResult, audit
 from mccd.progress import Progress
@@ -35,6 +36,7 @@ from mccd.run_dir import (
     SIM_FILE,
     SUMMARY_FILE,
     Run,
+    RunDurations,
     RunStatus,
 )
 from mccd.tables import AUDIT_COLUMNS, MARGINS_COLUMNS, audit_rows, margins_rows
@@ -133,6 +135,15 @@ def _scenario_section(run: Run) -> dict[str, Any]:
     }
 
 
+def _flown_durations(run: Run) -> RunDurations | None:
+    """The step durations the run flew; None when it has no plan or they cannot be recovered (the
+    verdict says why)."""
+    try:
+        return run.step_durations() if run.plan is not None else None
+    except InvalidInputError:
+        return None
+
+
 def _plan_section(run: Run) -> dict[str, Any]:
     plan = run.summary.get("plan", {})
     stats = plan.get("stats") or {}
@@ -151,13 +162,12 @@ def _plan_section(run: Run) -> dict[str, Any]:
     columns: list[str] = []
     if run.plan is not None:
         w = run.plan.waypoints
-        times = [0.0]
-        if run.plan.num_steps > 0:
-            times += list(run.scenario.step_durations(run.plan.num_steps).cumsum())
+        times = ["0"] + ["-"] * run.plan.num_steps  # the durations the run flew, "-" when not recorded
+        flown = _flown_durations(run)
+        if run.plan.num_steps > 0 and flown is not None:
+            times[1:] = [f"{t:g}" for t in flown.durations.cumsum()]
         columns = ["k", "t (s)"] + [c.name for c in run.scenario.clusters]
-        waypoints = [
-            (str(k), f"{times[k]:g}", *(_triangle(w[k, j]) for j in range(w.shape[1]))) for k in range(w.shape[0])
-        ]
+        waypoints = [(str(k), times[k], *(_triangle(w[k, j]) for j in range(w.shape[1]))) for k in range(w.shape[0])]
     return {"facts": facts, "columns": columns, "waypoints": waypoints}
 
 

@@ -10,10 +10,13 @@ or an export of a run never mixes files of two runs.
 from __future__ import annotations
 
 import json
+import math
 from dataclasses import dataclass
 from enum import StrEnum
 from pathlib import Path
 from typing import Any
+
+import numpy as np
 
 from mccd._core import ErrorCode, InvalidInputError, PlanStatus
 from mccd.exit_codes import ExitCode, for_plan_status
@@ -36,6 +39,7 @@ __all__ = [
     "SIM_FILE",
     "SUMMARY_FILE",
     "Run",
+    "RunDurations",
     "RunStatus",
     "load_run",
     "scenario_text",
@@ -58,6 +62,10 @@ ANIMATION_FILE = "flight.gif"
 RENDER_STAGES = ("figures", "animation", "interactive", "report")
 
 _MAX_SUMMARY_BYTES = 16 * 1024 * 1024
+#: Where ``summary.json`` records the step durations the run chose (`mccd.StepTiming.to_dict`).
+_DURATIONS_FIELD = "timing.durations_s"
+# sim.npz and summary.json record the same float64 durations; this only absorbs JSON's round trip.
+_DURATIONS_RTOL = 1e-12
 
 
 def scenario_text(scenario: Scenario) -> str:
@@ -89,6 +97,14 @@ class RunStatus(StrEnum):
 
 
 @dataclass(frozen=True, eq=False)
+class RunDurations:
+    """The step durations a run flew, and the file they were read from."""
+
+    durations: np.ndarray  # (K - 1,) s
+    source: str  # SIM_FILE or SUMMARY_FILE
+
+
+@dataclass(frozen=True, eq=False)
 class Run:
     """An earlier run read back: its scenario, summary and (when the run got that far) plan and simulation."""
 
@@ -103,9 +119,60 @@ class Run:
         """The run's `RunStatus` value, as summary.json records it."""
         return str(self.summary["status"])
 
+    def step_durations(self) -> RunDurations:
+        """The (K - 1,) step durations (s) the run flew: those of ``sim.npz``, else those that
+        ``summary.json`` records (``timing.durations_s``, whatever the timing mode was).
+
+        Never the scenario's ``[timing]``: a run may have been made with another timing
+        (``--timing auto``), and a trajectory with other durations is another flight. Raises
+        InvalidInputError (code ``run-directory``) when the run has no plan, when neither file holds
+        the durations, or when the two disagree."""
+        if self.plan is None:
+            raise _error(self.directory, f"the run has no {PLAN_FILE} (status '{self.status}')", PLAN_FILE)
+        num_steps = self.plan.num_steps
+        recorded = _recorded_durations(self.directory, self.summary, num_steps)
+        if self.sim is None:
+            if recorded is None:
+                raise _error(
+                    self.directory,
+                    f"the step durations of the flight cannot be recovered: the run has no {SIM_FILE}, and "
+                    f"{SUMMARY_FILE} records no {_DURATIONS_FIELD} (the scenario's [timing] need not be the "
+                    "timing the run flew); run the scenario again with mccd run",
+                    _DURATIONS_FIELD,
+                )
+            return RunDurations(recorded, SUMMARY_FILE)
+        flown = np.asarray(self.sim.step_durations, dtype=float)[:num_steps]  # one placeholder without steps
+        if recorded is not None and not np.allclose(recorded, flown, rtol=_DURATIONS_RTOL, atol=0.0):
+            raise _error(
+                self.directory,
+                f"{SUMMARY_FILE}'s {_DURATIONS_FIELD} is not the timing {SIM_FILE} flew",
+                _DURATIONS_FIELD,
+            )
+        return RunDurations(flown, SIM_FILE)
+
 
 def _error(directory: Path, message: str, field: str | None = None) -> InvalidInputError:
     return InvalidInputError(f"{directory}: {message}", ErrorCode.RUN_DIRECTORY, field=field)
+
+
+def _recorded_durations(directory: Path, summary: dict[str, Any], num_steps: int) -> np.ndarray | None:
+    """``summary.json``'s ``timing.durations_s`` for a plan of ``num_steps`` steps; None when it
+    records none; InvalidInputError when it is not ``num_steps`` durations > 0 (s)."""
+    timing = summary.get("timing")
+    if not isinstance(timing, dict) or timing.get("durations_s") is None:
+        return None
+    values = timing["durations_s"]
+    good = isinstance(values, list) and all(
+        isinstance(v, (int, float)) and not isinstance(v, bool) and math.isfinite(v) and v > 0 for v in values
+    )
+    if not good or len(values) != num_steps:
+        raise _error(
+            directory,
+            f"{SUMMARY_FILE}'s {_DURATIONS_FIELD} must be {num_steps} finite durations > 0 s (one per step of "
+            f"{PLAN_FILE}), got {str(values)[:80]}",
+            _DURATIONS_FIELD,
+        )
+    return np.array(values, dtype=float)
 
 
 def _read_summary(directory: Path) -> dict[str, Any]:
@@ -155,4 +222,7 @@ def load_run(directory: str | Path) -> Run:
             raise _error(directory, f"{SIM_FILE} simulates another scenario", SIM_FILE)
         if sim.plan_hash != plan_hash(plan):
             raise _error(directory, f"{SIM_FILE} simulates another plan than {PLAN_FILE}", SIM_FILE)
-    return Run(directory=directory, scenario=scenario, summary=summary, plan=plan, sim=sim)
+    run = Run(directory=directory, scenario=scenario, summary=summary, plan=plan, sim=sim)
+    if plan is not None and sim is not None:
+        run.step_durations()  # summary.json's timing is the one sim.npz flew
+    return run

@@ -50,9 +50,15 @@ def write_run(directory: Path, data: dict[str, Any], waypoints: Any, *, simulate
         "format": RUN_FORMAT,
         "scenario": {"name": scenario.name, "hash": mccd.scenario_hash(scenario)},
         "status": "ok",
+        "timing": timing_record(scenario, plan),
     }
     (directory / SUMMARY_FILE).write_text(json.dumps(summary), encoding="utf-8")
     return directory
+
+
+def timing_record(scenario: mccd.Scenario, plan: mccd.Plan) -> dict[str, Any]:
+    """``summary.json``'s ``timing`` of the scenario's own timing, as ``mccd run`` writes it."""
+    return mccd.step_timing(scenario, plan).to_dict()
 
 
 def planned_run(directory: Path, data: dict[str, Any]) -> Path:

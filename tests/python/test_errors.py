@@ -89,7 +89,9 @@ def _crazyflie_past_the_piece_limit(tmp_path: Path) -> object:
     from mccd.export import export_run
 
     waypoints = np.array([[START_A if k % 2 == 0 else GOAL_A] for k in range(33)])
-    run = mccd.Run(tmp_path, _tiny_scenario(), {"status": "ok"}, mccd.Plan(waypoints), None)
+    plan = mccd.Plan(waypoints)
+    summary = {"status": "ok", "timing": mccd.step_timing(_tiny_scenario(), plan).to_dict()}
+    run = mccd.Run(tmp_path, _tiny_scenario(), summary, plan, None)
     return export_run(run, "crazyflie", tmp_path / "out")
 
 

@@ -2,15 +2,18 @@
 
 from __future__ import annotations
 
+import csv
 import json
+import shutil
 import subprocess
 import sys
 
 import pytest
 
+import mccd
 from export_helpers import back_and_forth, planned_run, write_run
 from mccd.cli import main
-from scenario_helpers import SCENARIOS, tiny
+from scenario_helpers import SCENARIOS, tiny, write
 
 ORIGIN = "47.3769,8.5417,408"
 
@@ -94,3 +97,49 @@ def test_check_imports_no_export_dependency():
     )
     done = subprocess.run([sys.executable, "-c", script], capture_output=True, text=True, check=True)
     assert done.stdout.strip().splitlines()[-1] == "0 []"
+
+
+@pytest.fixture(scope="module")
+def auto_run(tmp_path_factory):
+    """``mccd run --timing auto`` of ``tiny`` (no report), whose flight is not the scenario's fixed timing."""
+    directory = tmp_path_factory.mktemp("auto") / "run"
+    argv = ["run", str(write(directory.parent, tiny())), "--out", str(directory), "--timing", "auto", "--no-report"]
+    assert main([*argv, "--no-progress"]) == 0
+    return directory
+
+
+def _crazyflie_flight_time(out_dir) -> float:
+    """Seconds of a Crazyflie export: the sum of a UAV's piece durations."""
+    with open(out_dir / "a_L1.csv", newline="") as handle:
+        return sum(float(row["Duration"]) for row in csv.DictReader(handle))
+
+
+def test_a_run_without_its_simulation_exports_the_timing_it_flew(capsys, auto_run, tmp_path):
+    # issue 26: the scenario's fixed timing was exported, exit 0, when sim.npz was missing
+    copy = tmp_path / "run"
+    shutil.copytree(auto_run, copy)
+    (copy / "sim.npz").unlink()
+    summary = json.loads((copy / "summary.json").read_text())
+    flown = summary["timing"]["flight_time_s"]
+    fixed = mccd.load_scenario(copy / "scenario.toml").step_durations(summary["timing"]["num_steps"]).sum()
+    assert abs(flown - fixed) > 1.0
+    code, out, err = _run(capsys, "export", str(copy), "--format", "crazyflie", "--out", str(tmp_path / "out"))
+    assert code == 0, err
+    assert _crazyflie_flight_time(tmp_path / "out") == pytest.approx(flown, rel=1e-9)
+    assert "durations from summary.json" in out
+    code, out, err = _run(capsys, "export", str(auto_run), "--format", "crazyflie", "--out", str(tmp_path / "sim"))
+    assert code == 0 and _crazyflie_flight_time(tmp_path / "sim") == pytest.approx(flown, rel=1e-9)
+
+
+def test_a_run_whose_timing_cannot_be_recovered_exits_2_saying_why(capsys, auto_run, tmp_path):
+    copy = tmp_path / "run"
+    shutil.copytree(auto_run, copy)
+    (copy / "sim.npz").unlink()
+    summary = json.loads((copy / "summary.json").read_text())
+    del summary["timing"]
+    (copy / "summary.json").write_text(json.dumps(summary))
+    for fmt, extra in (("crazyflie", []), ("csv", []), ("qgc", ["--origin", ORIGIN]), ("ros2", [])):
+        code, _, err = _run(capsys, "export", str(copy), "--format", fmt, "--out", str(tmp_path / fmt), *extra)
+        assert code == 2, fmt
+        assert "step durations of the flight cannot be recovered" in err and "timing.durations_s" in err
+        assert not (tmp_path / fmt).exists()

@@ -9,7 +9,14 @@ import pytest
 import yaml
 
 import mccd
-from export_helpers import STAY_DURATIONS, STAY_WAYPOINTS, back_and_forth, stay_scenario, write_run
+from export_helpers import (
+    STAY_DURATIONS,
+    STAY_WAYPOINTS,
+    back_and_forth,
+    stay_scenario,
+    timing_record,
+    write_run,
+)
 from mccd import ErrorCode
 from mccd.export import export_run
 from mccd.export.crazyflie import COLUMNS, FLEET_FILE, MAX_PIECES
@@ -125,13 +132,13 @@ def test_an_offset_shifts_every_position(stay_run, tmp_path, exported):
 def _run_of(tmp_path, waypoints):
     scenario = mccd.scenario_from_dict(tiny())
     plan = mccd.Plan(np.asarray(waypoints, dtype=float)[:, None])
-    return mccd.Run(tmp_path, scenario, {"status": "ok"}, plan, None)
+    return mccd.Run(tmp_path, scenario, {"status": "ok", "timing": timing_record(scenario, plan)}, plan, None)
 
 
 def test_a_uav_past_31_pieces_is_refused_before_anything_is_written(tmp_path):
     assert MAX_PIECES == 31 == 4096 // 132
     result = export_run(_run_of(tmp_path, back_and_forth(31)), "crazyflie", tmp_path / "ok")
-    assert result.facts["max_pieces"] == 31 and result.durations_from == "scenario"
+    assert result.facts["max_pieces"] == 31 and result.durations_from == "summary.json"
     with pytest.raises(mccd.InvalidInputError) as caught:
         export_run(_run_of(tmp_path, back_and_forth(32)), "crazyflie", tmp_path / "out")
     error = caught.value

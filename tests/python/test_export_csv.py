@@ -6,6 +6,7 @@ from __future__ import annotations
 import csv
 import dataclasses
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -67,13 +68,45 @@ def test_the_simulated_states(stay_run, tmp_path):
     assert any("does not record yaw" in note for note in result.notes) and result.options["rate"] == 10.0
 
 
-def test_timing_comes_from_the_simulation_else_from_the_scenario(stay_run, tmp_path):
+def test_timing_comes_from_the_simulation_else_from_the_runs_record(stay_run, tmp_path):
     assert export_run(stay_run, "csv", tmp_path).durations_from == "sim.npz"
-    no_sim = mccd.Run(stay_run.directory, stay_run.scenario, stay_run.summary, stay_run.plan, None)
+    # A run timed otherwise than its scenario's [timing] (--timing auto, say): without its sim.npz,
+    # the durations summary.json records are the flight's (issue 26: the scenario's were exported).
+    flown = [d / 2 for d in STAY_DURATIONS]
+    summary = {**stay_run.summary, "timing": {**stay_run.summary["timing"], "durations_s": flown}}
+    no_sim = mccd.Run(stay_run.directory, stay_run.scenario, summary, stay_run.plan, None)
     result = export_run(no_sim, "csv", tmp_path / "b")
-    assert result.durations_from == "scenario" and any("no sim.npz" in note for note in result.notes)
+    assert result.durations_from == "summary.json" and any("no sim.npz" in note for note in result.notes)
+    times = sorted({float(r["time_s"]) for r in _table(tmp_path / "b" / "trajectories.csv")})
+    assert times[-1] == pytest.approx(sum(flown))
     with pytest.raises(mccd.InvalidInputError, match=r"no sim\.npz"):
         export_run(no_sim, "csv", tmp_path / "c", source="sim")
+
+
+def test_a_run_whose_timing_cannot_be_recovered_is_refused(stay_run, tmp_path):
+    summary = {k: v for k, v in stay_run.summary.items() if k != "timing"}
+    no_record = mccd.Run(stay_run.directory, stay_run.scenario, summary, stay_run.plan, None)
+    with pytest.raises(
+        mccd.InvalidInputError, match=r"cannot be recovered.*no sim\.npz.*timing\.durations_s"
+    ) as caught:
+        export_run(no_record, "csv", tmp_path / "out")
+    assert caught.value.code == ErrorCode.RUN_DIRECTORY and caught.value.field == "timing.durations_s"
+    assert not (tmp_path / "out").exists()
+    for bad in ([1.0], [*STAY_DURATIONS[:-1], -1.0], "20"):  # one per step, each > 0 s
+        summary = {**stay_run.summary, "timing": {"durations_s": bad}}
+        run = mccd.Run(stay_run.directory, stay_run.scenario, summary, stay_run.plan, None)
+        with pytest.raises(mccd.InvalidInputError, match=r"must be 5 finite durations > 0 s"):
+            export_run(run, "csv", tmp_path / "out")
+
+
+def test_a_summary_whose_timing_is_not_the_simulations_is_refused(stay_dir, tmp_path):
+    copy = tmp_path / "run"
+    shutil.copytree(stay_dir, copy)
+    summary = json.loads((copy / "summary.json").read_text())
+    summary["timing"]["durations_s"][0] += 1.0
+    (copy / "summary.json").write_text(json.dumps(summary))
+    with pytest.raises(mccd.InvalidInputError, match=r"timing\.durations_s is not the timing sim\.npz flew"):
+        mccd.load_run(copy)
 
 
 def test_uav_names_are_stable_file_and_ros_names():

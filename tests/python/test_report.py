@@ -10,6 +10,7 @@ import json
 import re
 import shutil
 
+import numpy as np
 import pytest
 
 import mccd
@@ -164,3 +165,28 @@ def test_a_new_run_removes_the_rendered_files_of_an_earlier_one(failing, tmp_pat
     mccd.run_pipeline(mccd.scenario_from_dict(tiny()), copy, report=False, progress=False)
     left = sorted(p.name for p in copy.rglob("*") if p.is_file())
     assert left == ["plan.json", "scenario.toml", "sim.npz", "summary.json"]
+
+
+def _page(run_dir) -> str:
+    from mccd.report import report_html
+
+    return report_html(mccd.load_run(run_dir), figures={}, flight_view="", progress=False)
+
+
+def _waypoint_times(html: str) -> list[str]:
+    table = html[html.index("<h3>Waypoints") :]
+    table = table[: table.index("</table>")]
+    return re.findall(r"<tr><td class=\"num\">\d+</td><td class=\"num\">([^<]*)</td>", table)
+
+
+def test_the_waypoint_times_are_those_the_run_flew(tmp_path):
+    # issue 26: the table gave the scenario's fixed times beside a --timing auto flight
+    run_dir = tmp_path / "run"
+    mccd.run_pipeline(mccd.scenario_from_dict(tiny()), run_dir, timing_mode="auto", report=False, progress=False)
+    run = mccd.load_run(run_dir)
+    flown = np.cumsum(run.summary["timing"]["durations_s"])
+    assert not np.allclose(flown, np.cumsum(run.scenario.step_durations(run.plan.num_steps)))
+    expected = ["0", *(f"{t:g}" for t in flown)]
+    assert _waypoint_times(_page(run_dir)) == expected
+    (run_dir / "sim.npz").unlink()  # then summary.json's record gives them
+    assert _waypoint_times(_page(run_dir)) == expected

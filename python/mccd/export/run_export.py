@@ -93,7 +93,8 @@ def _run_notes(run: Run, flight: Flight, built: Built) -> None:
         built.notes.append(f"time 0 is waypoint 0; step durations from {SIM_FILE}, the simulated timing")
     else:
         built.notes.append(
-            f"time 0 is waypoint 0; the run has no {SIM_FILE}, so the step durations come from the scenario's [timing]"
+            f"time 0 is waypoint 0; the run has no {SIM_FILE}, so the step durations come from "
+            f"{flight.durations_from}, the timing the run chose"
         )
     if run.status != "ok":
         built.warnings.append(

@@ -1,9 +1,11 @@
 """What every exporter reads from a run: the UAVs' stable names, the desired trajectory with the
 run's own timing, and samples of the desired or the simulated flight.
 
-Time zero is the plan's start (waypoint 0). The step durations are the simulated ones (the run's
-``sim.npz``), so a run made with any timing exports the timing it flew; a run without a simulation
-falls back to the scenario's ``[timing]``, and `Flight.durations_from` says which it was.
+Time zero is the plan's start (waypoint 0). The step durations are those the run flew
+(`mccd.run_dir.Run.step_durations`: its ``sim.npz``, else the timing its ``summary.json`` records),
+so a run made with any timing exports the timing it flew, and `Flight.durations_from` says which
+file they came from. A run that records neither is refused, never exported with the scenario's
+``[timing]``, which need not be the run's.
 """
 
 from __future__ import annotations
@@ -107,13 +109,14 @@ class Flight:
     index_in_cluster: np.ndarray  # (N,) 0-based; 0-2 are the leaders
     waypoints: np.ndarray  # (K, m, 3, 2) the plan's leader waypoints (m)
     durations: np.ndarray  # (K - 1,) step durations (s)
-    durations_from: str  # SIM_FILE or "scenario"
+    durations_from: str  # SIM_FILE or SUMMARY_FILE
     altitude: float  # m, the constant flight altitude z
     desired: _core.DesiredTrajectory
 
     @classmethod
     def from_run(cls, run: Run) -> Flight:
-        """The flight of ``run``; InvalidInputError (code run-directory) when the run has no plan."""
+        """The flight of ``run``; InvalidInputError (code run-directory) when the run has no plan, or
+        when its step durations cannot be recovered (`mccd.run_dir.Run.step_durations`)."""
         if run.plan is None:
             raise InvalidInputError(
                 f"{run.directory}: the run has no {PLAN_FILE} (status '{run.status}'); there is nothing to export",
@@ -123,12 +126,8 @@ class Flight:
         scenario = run.scenario
         waypoints = np.asarray(run.plan.waypoints, dtype=float)
         num_steps = waypoints.shape[0] - 1
-        if run.sim is not None:
-            durations = np.asarray(run.sim.step_durations, dtype=float)[:num_steps]
-            durations_from = SIM_FILE
-        else:
-            durations = scenario.step_durations(num_steps)
-            durations_from = "scenario"
+        flown = run.step_durations()
+        durations, durations_from = flown.durations, flown.source
         sizes = [c.num_uavs for c in scenario.clusters]
         altitude = float(scenario.spec.airspace.z)
         desired = _core.DesiredTrajectory(
