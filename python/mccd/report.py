@@ -18,7 +18,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from importlib import resources
 from pathlib import Path
-from typing import Any
+from typing import Any, Literal
 
 from mccd import __version__
 from mccd._core import InvalidInputError
@@ -47,10 +47,21 @@ _TEMPLATE = "report.html.j2"
 
 
 @dataclass(frozen=True)
-class _Verdict:
+class _Badge:
     label: str
     text: str
-    ok: bool | None  # None: the stage did not run
+    ok: bool | None  # None: not run, or not shown
+
+
+@dataclass(frozen=True)
+class _RunVerdict:
+    """What the top of the report says: the banner (``state``, ``headline``, ``alerts``) and the
+    badges, all from `_verdict`, so the banner never claims what a badge does not show."""
+
+    state: Literal["ok", "failed", "incomplete"]
+    headline: str
+    badges: tuple[_Badge, ...]
+    alerts: tuple[str, ...]
 
 
 def _point(p: Any) -> str:
@@ -65,39 +76,63 @@ def _data_uri(mime: str, data: bytes) -> str:
     return f"data:{mime};base64,{base64.b64encode(data).decode('ascii')}"
 
 
-def _verdicts(run: Run, result: AuditResult | None) -> list[_Verdict]:
+def _verdict(run: Run, result: AuditResult | None) -> _RunVerdict:
+    """The one verdict of the run shown: green only when the plan, its certificate and the audit of
+    its simulation are all shown and all passed; red when any of them failed (or ``summary.json``
+    records a status other than ok); otherwise an incomplete run directory, saying what is missing."""
     plan = run.summary.get("plan", {})
-    solved = run.plan is not None
-    verdicts = [_Verdict("plan", str(plan.get("status", "-")), solved)]
+    recorded_audit = run.summary.get("audit")
+    badges = [_Badge("plan", str(plan.get("status", "-")), run.plan is not None)]
+    failures: list[str] = []
+    missing: list[str] = []
+    if run.plan is None:
+        failures.append(f"no plan: the planner ended with status '{plan.get('status', '?')}'")
+        if plan.get("diagnosis"):
+            failures.append(str(plan["diagnosis"]))
     verification = run.summary.get("verification")
     if verification is None:
-        verdicts.append(_Verdict("certification", "not run", None))
+        badges.append(_Badge("certification", "not run", None))
+        if run.plan is not None:
+            missing.append(f"{SUMMARY_FILE} records no certification of {PLAN_FILE}")
     else:
         certified = bool(verification["certified"])
-        verdicts.append(_Verdict("certification", "certified" if certified else "NOT certified", certified))
-    if result is None:
-        verdicts.append(_Verdict("audit", "not run", None))
+        badges.append(_Badge("certification", "certified" if certified else "NOT certified", certified))
+        if not certified:
+            failures.append(f"NOT certified: {len(verification['violations'])} violation(s)")
+            failures += [f"  {v}" for v in verification["violations"]]
+    if result is not None:
+        badges.append(_Badge("audit", "passed" if result.passed else "FAILED", result.passed))
+        if not result.passed:
+            failures.append(f"audit FAILED: {len(result.failures)} check(s)")
+            failures += [f"  {c.describe()}" for c in result.failures_by_time]
+    elif isinstance(recorded_audit, dict):  # audited, but the simulation is gone
+        passed = bool(recorded_audit.get("passed"))
+        said = "passed" if passed else "FAILED"
+        badges.append(_Badge("audit", f"not shown (no {SIM_FILE}; {SUMMARY_FILE} records {said})", None))
+        line = f"no {SIM_FILE}: the simulation and its audit cannot be shown ({SUMMARY_FILE} records the audit {said})"
+        (missing if passed else failures).append(line)
     else:
-        verdicts.append(_Verdict("audit", "passed" if result.passed else "FAILED", result.passed))
-    return verdicts
-
-
-def _alerts(run: Run, result: AuditResult | None) -> list[str]:
-    """What went wrong, one line each, for the red box at the top."""
-    alerts = []
-    if run.plan is None:
-        plan = run.summary.get("plan", {})
-        alerts.append(f"no plan: the planner ended with status '{plan.get('status', '?')}'")
-        if plan.get("diagnosis"):
-            alerts.append(str(plan["diagnosis"]))
-    verification = run.summary.get("verification")
-    if verification is not None and not verification["certified"]:
-        alerts.append(f"NOT certified: {len(verification['violations'])} violation(s)")
-        alerts += [f"  {v}" for v in verification["violations"]]
-    if result is not None and not result.passed:
-        alerts.append(f"audit FAILED: {len(result.failures)} check(s)")
-        alerts += [f"  {c.describe()}" for c in result.failures_by_time]
-    return alerts
+        badges.append(_Badge("audit", "not run", None))
+        if run.plan is not None:
+            missing.append(f"no {SIM_FILE} and no audit in {SUMMARY_FILE}: the plan's flight was not audited")
+    if run.plan is not None:
+        try:
+            run.step_durations()
+        except InvalidInputError as exc:
+            missing.append(str(exc))
+    if run.status != RunStatus.OK and not failures:
+        failures.append(f"{SUMMARY_FILE} records the status '{run.status}'")
+    if failures:
+        headline = (
+            f"This run FAILED: {run.status}"
+            if run.status != RunStatus.OK
+            else f"This run FAILED, although {SUMMARY_FILE} records the status 'ok'"
+        )
+        return _RunVerdict("failed", headline, tuple(badges), tuple(failures + missing))
+    if missing:
+        headline = f"Incomplete run directory: not everything the run recorded can be shown (status {run.status})"
+        return _RunVerdict("incomplete", headline, tuple(badges), tuple(missing))
+    return _RunVerdict("ok", "Plan certified and simulation audit passed", tuple(badges), ())
 
 
 def _scenario_section(run: Run) -> dict[str, Any]:
@@ -262,10 +297,8 @@ def report_html(
         "name": run.scenario.name,
         "source": str(run.summary["scenario"].get("source", "")),
         "status": status,
-        "ok": status == RunStatus.OK,
         "exit_code": run.summary.get("exit_code"),
-        "verdicts": _verdicts(run, result),
-        "alerts": _alerts(run, result),
+        "verdict": _verdict(run, result),
         "scenario": _scenario_section(run),
         "margins": {"columns": MARGINS_COLUMNS, "rows": margins_rows(run.scenario)},
         "plan": _plan_section(run),

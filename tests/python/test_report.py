@@ -167,10 +167,75 @@ def test_a_new_run_removes_the_rendered_files_of_an_earlier_one(failing, tmp_pat
     assert left == ["plan.json", "scenario.toml", "sim.npz", "summary.json"]
 
 
+def _header(html: str) -> str:
+    return html[html.index("<body>") : html.index("<nav>")]
+
+
+def _badges(header: str) -> list[tuple[str, str]]:
+    """(class, text) of each verdict badge at the top."""
+    return re.findall(r'<li class="(ok|fail|none)">([^<]*)</li>', header)
+
+
 def _page(run_dir) -> str:
     from mccd.report import report_html
 
     return report_html(mccd.load_run(run_dir), figures={}, flight_view="", progress=False)
+
+
+def test_an_incomplete_run_directory_is_not_reported_as_passed(passing, tmp_path):
+    # issue 26: "Plan certified and simulation audit passed" in green beside "audit: not run"
+    copy = tmp_path / "copy"
+    shutil.copytree(passing, copy)
+    (copy / "sim.npz").unlink()
+    header = _header(_page(copy))
+    assert "banner-ok" not in header and "simulation audit passed" not in header
+    assert 'class="banner-incomplete"' in header and "Incomplete run directory" in header
+    assert "no sim.npz: the simulation and its audit cannot be shown (summary.json records the audit passed)" in header
+    assert ("none", "audit: not shown (no sim.npz; summary.json records passed)") in _badges(header)
+
+
+def test_a_recorded_failure_stays_red_without_its_simulation(failing, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(failing, copy)
+    (copy / "sim.npz").unlink()
+    header = _header(_page(copy))
+    assert 'class="alert"' in header and "This run FAILED: audit_failed" in header
+    assert "summary.json records the audit FAILED" in header and "banner-ok" not in header
+
+
+def test_a_summary_that_says_ok_over_a_failing_simulation_is_red(failing, tmp_path):
+    copy = tmp_path / "copy"
+    shutil.copytree(failing, copy)
+    summary = json.loads((copy / "summary.json").read_text())
+    summary.update(status="ok", exit_code=0)
+    (copy / "summary.json").write_text(json.dumps(summary))
+    header = _header(_page(copy))
+    assert "This run FAILED, although summary.json records the status &#39;ok&#39;" in header
+    assert "audit FAILED: 1 check(s)" in header and "banner-ok" not in header
+
+
+def test_the_banner_and_the_badges_are_one_verdict(passing, failing, tmp_path):
+    """Green exactly when every badge is green, red exactly when a badge is red or the run's status
+    is a failure, on every kind of run directory."""
+    directories = [passing, failing]
+    for source in (passing, failing):  # each without its simulation
+        copy = tmp_path / f"{source.parent.name}_no_sim"
+        shutil.copytree(source, copy)
+        (copy / "sim.npz").unlink()
+        directories.append(copy)
+    mccd.run_pipeline(mccd.scenario_from_dict(tiny_walled()), tmp_path / "walled", report=False, progress=False)
+    directories.append(tmp_path / "walled")
+    seen = set()
+    for directory in directories:
+        header = _header(_page(directory))
+        kinds = [kind for kind, _text in _badges(header)]
+        status = json.loads((directory / "summary.json").read_text())["status"]
+        green, red = "banner-ok" in header, 'class="alert"' in header
+        assert len(kinds) == 3 and green + red + ("banner-incomplete" in header) == 1, directory
+        assert green == all(kind == "ok" for kind in kinds), directory
+        assert red == ("fail" in kinds or status != "ok"), directory
+        seen.add("green" if green else "red" if red else "incomplete")
+    assert seen == {"green", "red", "incomplete"}
 
 
 def _waypoint_times(html: str) -> list[str]:
