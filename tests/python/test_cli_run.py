@@ -97,7 +97,8 @@ def test_simulate_then_verify_sim_agree_with_run(capsys, tmp_path):
     assert code == 0 and err == "" and sim_path.is_file()
     steps = len(mccd.read_plan(plan).waypoints) - 1
     step_s = mccd.load_scenario(CASE2).spec.timing.step_duration
-    assert f"simulated 36 UAVs for {steps * step_s:g} s" in out and "cluster 'cluster1': max deviation" in out
+    assert f"simulated 36 UAVs for {steps * step_s:g} s" in out and "audit passed" in out
+    simulated = _deviations(out)  # simulate audits the flight as verify --sim does
     code, out, err = _run(capsys, "verify", CASE2, "--plan", plan, "--sim", sim_path)
     assert code == 0 and err == "", out + err
     assert f"certified: {steps} step(s)" in out and "audit passed" in out
@@ -106,6 +107,7 @@ def test_simulate_then_verify_sim_agree_with_run(capsys, tmp_path):
     np.testing.assert_array_equal(again.max_deviation, first.max_deviation)
     summary = json.loads((tmp_path / "run" / "summary.json").read_text())
     np.testing.assert_allclose(_deviations(out), [c["max_deviation"] for c in summary["audit"]["clusters"]], rtol=1e-3)
+    assert simulated == _deviations(out)
 
 
 def test_short_steps_fail_the_audit_exit_1(capsys, tmp_path):
@@ -177,7 +179,7 @@ def test_unstable_cluster_refused_unless_force(capsys, tmp_path):
         code, _, err = _run(capsys, *command)
         assert code == 2 and "fail Theorem 3" in err and "--force" not in err
     code, out, err = _run(capsys, "simulate", scenario, "--plan", plan, "--out", sim, "--force")
-    assert code == 0 and sim.is_file() and mccd.load_npz(sim).forced
+    assert code == 1 and "audit FAILED" in out and sim.is_file() and mccd.load_npz(sim).forced
     code, out, err = _run(capsys, "verify", scenario, "--plan", plan, "--sim", sim)
     assert code == 1 and "audit FAILED" in out
     assert "forced past a stability refusal" in err and "fail Theorem 3" in err
@@ -267,3 +269,22 @@ def test_no_command_writes_over_its_own_input(capsys, tmp_path):
     assert (run_dir / "summary.json").read_bytes() == scenario.read_bytes()
     assert not (run_dir / "plan.json").exists()
     assert {p: p.read_bytes() for p in (scenario, plan_path)} == before
+
+
+def test_simulate_exits_1_when_the_flight_fails_its_audit(capsys, tmp_path):
+    # issue 26: --timing speed --cruise-speed 20 on paper case 2 left delta ~40 times over, exit 0
+    code, _, _ = _run(capsys, "plan", CASE2, "--out", tmp_path / "plan.json")
+    assert code == 0
+    sim = tmp_path / "fast.npz"
+    argv = ["simulate", CASE2, "--plan", tmp_path / "plan.json", "--out", sim, "--timing", "speed", "--cruise-speed"]
+    code, out, err = _run(capsys, *argv, "20")
+    assert code == mccd.ExitCode.NOT_VALID and err == "", out + err
+    assert "audit FAILED" in out and "deviation <= delta" in out and sim.is_file()  # written all the same
+    deviations = _deviations(out)
+    delta = [c.delta for c in mccd.load_scenario(CASE2).clusters]
+    assert all(d > limit for d, limit in zip(deviations, delta, strict=True))
+    code, verify_out, _ = _run(capsys, "verify", CASE2, "--plan", tmp_path / "plan.json", "--sim", sim)
+    assert code == mccd.ExitCode.NOT_VALID and _deviations(verify_out) == deviations  # the same verdict
+    code, out, err = _run(capsys, *argv, "20", "--no-audit")
+    assert code == 0 and "not audited (--no-audit)" in out and "audit FAILED" not in out
+    assert "cluster 'cluster1': max deviation" in out

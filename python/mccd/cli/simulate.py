@@ -1,4 +1,5 @@
-"""``mccd simulate SCENARIO --plan PLAN.json --out SIM.npz``: simulate the swarm flying a plan."""
+"""``mccd simulate SCENARIO --plan PLAN.json --out SIM.npz``: simulate the swarm flying a plan, and
+audit the flight (exit code 1 when the audit fails; ``--no-audit`` skips it)."""
 
 from __future__ import annotations
 
@@ -8,8 +9,9 @@ import sys
 from rich.console import Console
 
 from mccd.atomic_write import refuse_to_overwrite_inputs
+from mccd.audit import audit
 from mccd.cli.options import Subparsers, add_sim_options, add_timing_options, command
-from mccd.cli.printing import sim_line, timing_line
+from mccd.cli.printing import print_audit, sim_line, timing_line
 from mccd.cli.progress import add_progress_option, progress_wanted
 from mccd.exit_codes import ExitCode
 from mccd.plan_io import read_plan
@@ -27,6 +29,12 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
     parser.add_argument("--out", required=True, metavar="SIM.npz", help="where to write the simulation")
     add_sim_options(parser)
     add_timing_options(parser)
+    parser.add_argument(
+        "--no-audit",
+        action="store_true",
+        help="skip the audit of the flight (docs/simulation.md#audit); without it, a failed audit exits with "
+        f"code {int(ExitCode.NOT_VALID)} (the simulation is written either way)",
+    )
     add_progress_option(parser)
     parser.set_defaults(handler=_simulate)
 
@@ -67,10 +75,16 @@ def _simulate(args: argparse.Namespace, console: Console) -> int:
         sim = simulate(scenario, plan, step_durations=timing.durations, **settings)
     save_npz(args.out, sim)
     console.print(timing_line(timing), markup=False, soft_wrap=True)
-    console.print(sim_line(sim), markup=False, soft_wrap=True)
-    for j, name in enumerate(sim.cluster_names):
-        delta = scenario.clusters[j].delta
-        worst = float(sim.max_deviation[:, j].max())
-        console.print(f"  cluster '{name}': max deviation {worst:.6g} m (delta {delta:.6g} m)", markup=False)
-    console.print(f"-> {args.out}", markup=False)
-    return ExitCode.OK
+    console.print(sim_line(sim) + f" -> {args.out}", markup=False, soft_wrap=True)
+    if args.no_audit:
+        for j, name in enumerate(sim.cluster_names):
+            delta = scenario.clusters[j].delta
+            worst = float(sim.max_deviation[:, j].max())
+            console.print(f"  cluster '{name}': max deviation {worst:.6g} m (delta {delta:.6g} m)", markup=False)
+        console.print("not audited (--no-audit): the exit code says nothing about the flight", markup=False)
+        return ExitCode.OK
+    # The flight is audited as `mccd run` and `mccd verify --sim` audit it: a simulation that leaves
+    # its margins is a failure of this command, not a success with numbers to read.
+    result = audit(sim, scenario)
+    print_audit(result, sim, console)
+    return ExitCode.OK if result.passed else ExitCode.NOT_VALID
