@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import argparse
-import math
 import sys
 
 from rich.console import Console
@@ -20,7 +19,7 @@ from mccd.cli.options import (
     positive_float,
     positive_int,
 )
-from mccd.cli.printing import plan_line
+from mccd.cli.printing import no_plan_hint, plan_line, planner_stats_line
 from mccd.cli.progress import add_progress_option, plan_progress, progress_wanted
 from mccd.exit_codes import ExitCode, for_plan_status
 from mccd.plan_io import Plan, write_plan
@@ -116,9 +115,13 @@ def _plan(args: argparse.Namespace, console: Console) -> int:
 
             plan_file = refine_if_joint(scenario, plan_file, args.cost)
         write_plan(args.out, plan_file)
+    suboptimality = scenario.spec.planner.suboptimality if args.suboptimality is None else args.suboptimality
+    hint = no_plan_hint(result, planner=args.planner, cost=args.cost, suboptimality=suboptimality, command="plan")
     if args.json:
         for note in result.notes:
             print(f"note: {note}", file=sys.stderr)
+        if hint is not None:
+            print(hint, file=sys.stderr)
         record = plan_record(result, planner=args.planner, moves=moves, cost_kind=args.cost, file=args.out, seed=seed)
         if plan_file is not None:
             record.update(plan_file_record(plan_file, planner_cost=float(result.cost)))
@@ -131,32 +134,27 @@ def _plan(args: argparse.Namespace, console: Console) -> int:
             }
         )
         return code
-    _print_result(result, plan_file, args, seed, console)
+    _print_result(result, plan_file, args, seed, hint, console)
     return code
 
 
 def _print_result(
-    result: _core.PlanResult, plan_file: Plan | None, args: argparse.Namespace, seed: int | None, console: Console
+    result: _core.PlanResult,
+    plan_file: Plan | None,
+    args: argparse.Namespace,
+    seed: int | None,
+    hint: str | None,
+    console: Console,
 ) -> None:
-    s = result.stats
+    console.print(planner_stats_line(result, args.planner, seed), markup=False, soft_wrap=True)
     if seed is not None:
-        first = "no plan" if math.isnan(s.first_solution_s) else f"first plan at {s.first_solution_s:.3f} s"
-        console.print(
-            f"{result.status} ({args.planner}, seed {seed}): {first}, {len(result.cost_trace)} "
-            f"improvement(s), {s.generated} graph vertices, {s.step_checks} segment and "
-            f"{s.configuration_checks} configuration certificates, {s.time_s:.3f} s, "
-            f"memory +{s.peak_memory_mb:.1f} MB"
-        )
         for note in result.notes:
             console.print(f"  {note}", markup=False, soft_wrap=True)
-    else:
-        console.print(
-            f"{result.status}: expanded {s.expanded}, generated {s.generated}, "
-            f"{s.step_checks} step certificates, {s.time_s:.3f} s, peak {s.peak_memory_mb:.1f} MB"
-        )
     if plan_file is None:
         if result.diagnosis.message:
             console.print(f"  {result.diagnosis.message}", markup=False, soft_wrap=True)
+        if hint is not None:
+            console.print(hint, markup=False, soft_wrap=True)
         return
     objective = "" if plan_file.refined else f", objective {result.objective:.6g} ({args.cost})"
     console.print(plan_line(plan_file, result) + f"{objective} -> {args.out}", markup=False, soft_wrap=True)

@@ -8,9 +8,12 @@ import sys
 from rich.console import Console
 from rich.table import Table
 
-from mccd._core import CheckMode, PlanResult
+from mccd import _core
+from mccd._core import CheckMode, PlanResult, PlanStatus
 from mccd.audit import AuditCheckKind, AuditResult
+from mccd.exit_codes import ExitCode, for_plan_status
 from mccd.plan_io import Plan
+from mccd.planning import ASTAR, OMPL_PREFIX, available_planners
 from mccd.scenario import Scenario
 from mccd.simulation import SimOutput
 from mccd.tables import AUDIT_COLUMNS, MARGINS_COLUMNS, audit_rows, margins_rows
@@ -20,7 +23,9 @@ from mccd.verify import PAPER_MODE_NOTE, PlanVerification
 __all__ = [
     "audit_table",
     "margins_table",
+    "no_plan_hint",
     "plan_line",
+    "planner_stats_line",
     "print_audit",
     "print_summary",
     "print_verification",
@@ -62,6 +67,67 @@ def plan_line(plan: Plan, result: PlanResult) -> str:
             f"{r['input_cost']:.6g}{seed} ({r['iterations']} convex programs, {r['time_s']:.3f} s)"
         )
     return line
+
+
+def planner_stats_line(result: PlanResult, planner: str, seed: int | None) -> str:
+    """How the planner ended and what it did, in its own terms: the A*'s nodes expanded and
+    generated; an OMPL planner's graph vertices and certificates (it expands no node)."""
+    s = result.stats
+    if planner.startswith(OMPL_PREFIX):
+        first = "no plan" if math.isnan(s.first_solution_s) else f"first plan at {s.first_solution_s:.3f} s"
+        return (
+            f"{result.status} ({planner}, seed {seed}): {first}, {len(result.cost_trace)} "
+            f"improvement(s), {s.generated} graph vertices, {s.step_checks} segment and "
+            f"{s.configuration_checks} configuration certificates, {s.time_s:.3f} s, "
+            f"memory +{s.peak_memory_mb:.1f} MB"
+        )
+    return (
+        f"{result.status}: expanded {s.expanded}, generated {s.generated}, "
+        f"{s.step_checks} step certificates, {s.time_s:.3f} s, peak {s.peak_memory_mb:.1f} MB"
+    )
+
+
+#: The W that `no_plan_hint` suggests to an optimal A* (a restart of the anytime search starts there too).
+SUGGESTED_SUBOPTIMALITY = 1.5
+
+# What raises each limit: the option of ``mccd plan`` and the scenario's key (``mccd run`` has the key only).
+_LIMIT_SETTINGS = {
+    PlanStatus.TIME_LIMIT: ("--time-limit", "planner.time_limit_s"),
+    PlanStatus.MEMORY_LIMIT: ("--max-memory-mb", "planner.max_memory_mb"),
+    PlanStatus.EXPANSION_LIMIT: ("--max-expansions", "planner.max_expansions"),
+}
+
+
+def no_plan_hint(result: PlanResult, *, planner: str, cost: str, suboptimality: float, command: str) -> str | None:
+    """What to try when a planner limit ended the search without a plan (exit code 4): the other
+    planners that fit (OMPL optimises the joint cost only), a bounded-suboptimal A*, or a larger
+    limit (``command``'s option, else the scenario's key). None when there is a plan, or when no
+    plan exists (a proof, not a limit)."""
+    if result.has_plan or for_plan_status(result.status) != ExitCode.LIMIT:
+        return None
+    status = PlanStatus(result.status)
+    tries: list[str] = []
+    ompl = [name for name in available_planners() if name.startswith(OMPL_PREFIX)]
+    rrtconnect = OMPL_PREFIX + _core.OmplPlanner.RRTCONNECT
+    if _core.CostKind(cost) == _core.CostKind.JOINT and rrtconnect in ompl and planner != rrtconnect:
+        tries.append(f"--planner {rrtconnect} (a first certified plan, fast, not optimal)")
+        anytime = [name for name in ompl if name not in (rrtconnect, planner)]
+        if planner == ASTAR and anytime:
+            tries.append(f"an OMPL planner that improves its plan for the whole budget ({', '.join(anytime)})")
+    if planner == ASTAR:
+        w = SUGGESTED_SUBOPTIMALITY if suboptimality <= 1.0 else None
+        tries.append(
+            f"--suboptimality {w:g} (a plan within {w:g} times the optimum, from a smaller search)"
+            if w is not None
+            else f"a larger --suboptimality than {suboptimality:g}"
+        )
+    option, key = _LIMIT_SETTINGS[status]
+    limit = status.value.replace("_", " ")
+    where = f"{option}, or the scenario's {key}" if command == "plan" or status == PlanStatus.TIME_LIMIT else key
+    tries.append(f"a larger {limit} ({where})")
+    ran = f" ({result.stats.time_s:.3g} s)" if status == PlanStatus.TIME_LIMIT else ""
+    listed = ", ".join(tries[:-1]) + f" or {tries[-1]}" if len(tries) > 1 else tries[0]
+    return f"hint: no plan within the {limit}{ran}; try {listed}"
 
 
 def print_summary(scenario: Scenario, console: Console) -> None:

@@ -16,7 +16,16 @@ from mccd.cli.options import (
     add_timing_options,
     command,
 )
-from mccd.cli.printing import plan_line, print_audit, print_summary, print_verification, sim_line, timing_line
+from mccd.cli.printing import (
+    no_plan_hint,
+    plan_line,
+    planner_stats_line,
+    print_audit,
+    print_summary,
+    print_verification,
+    sim_line,
+    timing_line,
+)
 from mccd.cli.progress import add_progress_option, plan_progress, progress_wanted
 from mccd.pipeline import run_pipeline
 from mccd.render import RENDER_STAGES
@@ -88,11 +97,16 @@ def _run(args: argparse.Namespace, console: Console) -> int:
     out = Path(args.out)
     print_summary(outcome.scenario, console)
     result = outcome.plan_result
-    s = result.stats
-    console.print(f"plan: {result.status}: expanded {s.expanded}, generated {s.generated}, {s.time_s:.3f} s")
+    seed = outcome.summary["plan"].get("seed")  # the OMPL seed the pipeline planned with; None for the A*
+    console.print("plan: " + planner_stats_line(result, args.planner, seed), markup=False, soft_wrap=True)
     if outcome.plan is None:
         if result.diagnosis.message:
             console.print(f"  {result.diagnosis.message}", markup=False, soft_wrap=True)
+        planner = outcome.scenario.spec.planner
+        suboptimality = planner.suboptimality if args.suboptimality is None else args.suboptimality
+        hint = no_plan_hint(result, planner=args.planner, cost=args.cost, suboptimality=suboptimality, command="run")
+        if hint is not None:
+            console.print(hint, markup=False, soft_wrap=True)
         console.print(f"no plan; summary -> {out / SUMMARY_FILE}", markup=False)
         _print_report(outcome.timings, out, console)
         return outcome.exit_code

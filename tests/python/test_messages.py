@@ -1,0 +1,94 @@
+"""Messages that help (issue 26 §4): what to try when a limit leaves no plan, OMPL's own terms."""
+
+from __future__ import annotations
+
+from types import SimpleNamespace
+
+import pytest
+
+import mccd
+from mccd._core import PlanStatus
+from mccd.cli import main
+from mccd.cli.printing import no_plan_hint
+from scenario_helpers import SCENARIOS, tiny, write
+
+CASE2 = SCENARIOS / "paper_case2.toml"
+needs_ompl = pytest.mark.skipif(not mccd.HAVE_OMPL, reason="this build has no OMPL")
+
+
+def _cli(capsys, *argv) -> tuple[int, str, str]:
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    assert "Traceback" not in out + err
+    return code, out, err
+
+
+# --------------------------------------------------------------------------------------------
+# A limit without a plan
+
+
+def _ended(status: PlanStatus, seconds: float = 30.0) -> SimpleNamespace:
+    """What no_plan_hint reads of a PlanResult."""
+    return SimpleNamespace(has_plan=False, status=status, stats=SimpleNamespace(time_s=seconds))
+
+
+def test_a_time_limit_without_a_plan_names_what_to_try():
+    hint = no_plan_hint(_ended(PlanStatus.TIME_LIMIT), planner="astar", cost="joint", suboptimality=1.0, command="run")
+    assert hint is not None and hint.startswith("hint: no plan within the time limit (30 s); try ")
+    if mccd.HAVE_OMPL:
+        assert "--planner ompl-rrtconnect" in hint and "ompl-bitstar" in hint
+    assert "--suboptimality 1.5" in hint and "--time-limit" in hint and "planner.time_limit_s" in hint
+
+
+def test_the_hint_names_only_what_fits():
+    # OMPL optimises the joint cost only; a weighted A* gets a larger W; an OMPL planner no W
+    summed = no_plan_hint(_ended(PlanStatus.TIME_LIMIT), planner="astar", cost="sum", suboptimality=1.0, command="plan")
+    assert summed is not None and "ompl" not in summed and "--suboptimality 1.5" in summed
+    weighted = no_plan_hint(
+        _ended(PlanStatus.TIME_LIMIT), planner="astar", cost="joint", suboptimality=2, command="plan"
+    )
+    assert weighted is not None and "a larger --suboptimality than 2" in weighted
+    if mccd.HAVE_OMPL:
+        ompl = no_plan_hint(
+            _ended(PlanStatus.TIME_LIMIT), planner="ompl-rrtstar", cost="joint", suboptimality=1.0, command="plan"
+        )
+        assert ompl is not None and "--planner ompl-rrtconnect" in ompl and "--suboptimality" not in ompl
+    # mccd run has no --max-memory-mb: the scenario's key; mccd plan has both
+    memory = _ended(PlanStatus.MEMORY_LIMIT)
+    run = no_plan_hint(memory, planner="astar", cost="joint", suboptimality=1.0, command="run")
+    plan = no_plan_hint(memory, planner="astar", cost="joint", suboptimality=1.0, command="plan")
+    assert run is not None and "planner.max_memory_mb" in run and "--max-memory-mb" not in run
+    assert plan is not None and "--max-memory-mb" in plan
+    # no hint when there is a plan, or when no plan exists (a proof, not a limit)
+    for status in (PlanStatus.SOLVED, PlanStatus.NO_SOLUTION):
+        assert no_plan_hint(_ended(status), planner="astar", cost="joint", suboptimality=1.0, command="run") is None
+    solved = SimpleNamespace(has_plan=True, status=PlanStatus.TIME_LIMIT, stats=SimpleNamespace(time_s=1.0))
+    assert no_plan_hint(solved, planner="astar", cost="joint", suboptimality=1.0, command="run") is None
+
+
+def test_plan_and_run_print_the_hint_when_a_limit_leaves_no_plan(capsys, tmp_path):
+    code, out, err = _cli(capsys, "plan", CASE2, "--out", tmp_path / "p.json", "--max-expansions", "1")
+    assert code == mccd.ExitCode.LIMIT and "hint: no plan within the expansion limit; try " in out
+    assert "--max-expansions, or the scenario's planner.max_expansions" in out and "--suboptimality 1.5" in out
+    code, _, err = _cli(capsys, "plan", CASE2, "--out", tmp_path / "p.json", "--max-expansions", "1", "--json")
+    assert code == mccd.ExitCode.LIMIT and "hint: no plan within the expansion limit" in err
+    data = tiny()
+    data["planner"] = {"max_expansions": 1}
+    code, out, _ = _cli(capsys, "run", write(tmp_path, data), "--out", tmp_path / "run", "--no-incumbents")
+    assert code == mccd.ExitCode.LIMIT and "hint: no plan within the expansion limit" in out
+    assert "(planner.max_expansions)" in out
+
+
+# --------------------------------------------------------------------------------------------
+# OMPL's terms
+
+
+@needs_ompl
+def test_an_ompl_run_reports_vertices_and_certificates(capsys, tmp_path):
+    argv = ("run", write(tmp_path, tiny()), "--out", tmp_path / "run", "--planner", "ompl-rrtconnect", "--no-report")
+    code, out, _ = _cli(capsys, *argv)
+    assert code == 0
+    line = next(x for x in out.splitlines() if x.startswith("plan: solved"))
+    assert line.startswith("plan: solved (ompl-rrtconnect, seed 1): first plan at ")
+    assert "graph vertices" in line and "segment and" in line and "configuration certificates" in line
+    assert "expanded" not in line
