@@ -218,7 +218,7 @@ def run_pipeline(
         force=force,
         progress=progress,
     )
-    clock = _lap(timings, "timing", clock)  # auto: the search and its confirming simulation
+    clock = _lap(timings, "timing", clock)
     outcome.sim = outcome.timing.simulation  # auto's confirming simulation is the flight
     if outcome.sim is None:
         outcome.sim = simulate(
@@ -231,7 +231,10 @@ def run_pipeline(
             force=force,
             progress=progress,
         )
-    clock = _lap(timings, "simulate", clock)
+        clock = _lap(timings, "simulate", clock)
+    else:  # the flight was simulated within the timing stage: count it as the simulate stage, not twice
+        timings["simulate"] = outcome.timing.simulation_time_s
+        timings["timing"] -= timings["simulate"]
     save_npz(out / SIM_FILE, outcome.sim)
     clock = _lap(timings, "write_sim", clock)
 

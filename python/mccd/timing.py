@@ -55,7 +55,7 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -87,6 +87,11 @@ __all__ = [
 #: ``PEAK_SPEED_FACTOR * L / T`` m/s (1.875, docs/simulation.md#timing-of-a-step), read from the core's quintic.
 PEAK_SPEED_FACTOR = float(_core.quintic(np.array([0.5]))[0, 1])
 
+# Where a cruise speed can come from when an override asks for speed mode.
+_CRUISE_SPEED_FROM = (
+    "give one with --cruise-speed M/S (mccd simulate, mccd run; cruise_speed= in Python) or in the scenario's "
+    "[timing] cruise_speed"
+)
 # The base profile of the auto search: T ∝ L^(1/4) equalises the peak snap 360 L / T^4.
 _SNAP_EXPONENT = 0.25
 # Bisections stop when the feasible and the infeasible bound are within this ratio of each other.
@@ -127,6 +132,7 @@ class StepTiming:
     scale_flight_time: float | None = None  # s
     audit_passed: bool | None = None  # the audit of the confirming simulation
     simulation: SimOutput | None = field(default=None, repr=False)
+    simulation_time_s: float = 0.0  # s of wall_time_s that made `simulation` (auto: the confirming simulation)
 
     @property
     def mode(self) -> TimingMode:
@@ -214,6 +220,13 @@ def timing_spec(
         return TimingSpec.model_validate(data)
     except ValidationError as exc:
         issues = schema_issues([{**e, "loc": ("timing", *e["loc"])} for e in exc.errors()])
+        # An override (--timing speed) asked for what the scenario does not give: say where to give it.
+        issues = [
+            replace(issue, message=f"{issue.message}: {_CRUISE_SPEED_FROM}")
+            if issue.path == "timing.cruise_speed" and "cruise_speed" not in overrides
+            else issue
+            for issue in issues
+        ]
         names = ", ".join(f"{key} = {value!r}" for key, value in overrides.items())
         raise ScenarioError(f"{scenario.source} (with {names})", issues) from None
 
@@ -327,6 +340,7 @@ def step_timing(
         target = spec.safety_factor * (1 - _COARSE_MARGIN if factor > 1 else 1.0)
         search = _Search(scenario, waypoints, spec, travel, target, factor * requested_dt, settings, count)
         found = search.run(per_step)
+        confirming = time.perf_counter()
         sim = simulate(
             scenario,
             waypoints,
@@ -336,6 +350,7 @@ def step_timing(
             progress=progress,
             **settings,
         )
+        confirming = time.perf_counter() - confirming
         count = search.count + 1
         fractions = _fractions(sim, scenario)
         confirmed = bool(np.all(fractions <= spec.safety_factor))
@@ -362,6 +377,7 @@ def step_timing(
         scale_flight_time=search.scale_flight_time,
         audit_passed=audit(sim, scenario).passed,
         simulation=sim,
+        simulation_time_s=confirming,
     )
 
 

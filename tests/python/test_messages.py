@@ -1,16 +1,20 @@
-"""Messages that help (issue 26 §4): what to try when a limit leaves no plan, OMPL's own terms."""
+"""Messages that help (issue 26 §4): what to try when a limit leaves no plan, OMPL's own terms,
+the simulate stage's time under auto timing, and where a cruise speed comes from."""
 
 from __future__ import annotations
 
+import json
+import re
 from types import SimpleNamespace
 
+import numpy as np
 import pytest
 
 import mccd
 from mccd._core import PlanStatus
 from mccd.cli import main
 from mccd.cli.printing import no_plan_hint
-from scenario_helpers import SCENARIOS, tiny, write
+from scenario_helpers import GOAL_A, SCENARIOS, START_A, tiny, write
 
 CASE2 = SCENARIOS / "paper_case2.toml"
 needs_ompl = pytest.mark.skipif(not mccd.HAVE_OMPL, reason="this build has no OMPL")
@@ -92,3 +96,42 @@ def test_an_ompl_run_reports_vertices_and_certificates(capsys, tmp_path):
     assert line.startswith("plan: solved (ompl-rrtconnect, seed 1): first plan at ")
     assert "graph vertices" in line and "segment and" in line and "configuration certificates" in line
     assert "expanded" not in line
+
+
+# --------------------------------------------------------------------------------------------
+# The simulate stage under auto timing
+
+
+def test_auto_timing_counts_its_confirming_simulation_as_the_simulate_stage(capsys, tmp_path):
+    argv = ("run", write(tmp_path, tiny()), "--out", tmp_path / "run", "--timing", "auto", "--no-report")
+    code, out, _ = _cli(capsys, *argv)
+    assert code == 0
+    summary = json.loads((tmp_path / "run" / "summary.json").read_text())
+    stages = summary["timings_s"]
+    # the stage contains the simulation the core timed (it was ~1e-6 s: the lap of nothing)
+    assert stages["simulate"] >= summary["simulation"]["wall_time_s"] > 0
+    assert stages["timing"] + stages["simulate"] == pytest.approx(summary["timing"]["wall_time_s"], abs=0.01)
+    printed = re.search(r"simulate (\d+\.\d+) s", out)
+    assert printed is not None and float(printed.group(1)) == pytest.approx(stages["simulate"], abs=6e-4)
+
+
+# --------------------------------------------------------------------------------------------
+# A cruise speed
+
+
+def test_speed_timing_without_a_cruise_speed_names_the_option(capsys, tmp_path):
+    scenario = write(tmp_path, tiny())
+    plan = tmp_path / "plan.json"
+    mccd.write_plan(plan, mccd.Plan(np.array([[START_A], [GOAL_A]]), scenario="tiny"))
+    for argv in (
+        ("simulate", scenario, "--plan", plan, "--out", tmp_path / "s.npz", "--timing", "speed", "--force"),
+        ("run", scenario, "--out", tmp_path / "run", "--timing", "speed", "--no-report"),
+    ):
+        code, _, err = _cli(capsys, *argv)
+        assert code == mccd.ExitCode.BAD_INPUT, err
+        assert "timing.cruise_speed: speed mode needs a cruise_speed (m/s): give one with --cruise-speed" in err
+    # in the file itself, --cruise-speed cannot help (the file does not load): not named
+    data = tiny()
+    data["timing"] = {"mode": "speed"}
+    code, _, err = _cli(capsys, "check", write(tmp_path, data, "speed.toml"))
+    assert code == mccd.ExitCode.BAD_INPUT and "timing.cruise_speed" in err and "--cruise-speed" not in err
