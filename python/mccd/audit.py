@@ -72,6 +72,15 @@ _LABELS = {
     AuditCheckKind.CONTAINMENT: ("min follower barycentric coordinate", "> 0", "in leading triangle"),
 }
 
+# The unit of each check's value, limit and margin ("" for the barycentric coordinate, a ratio).
+_UNITS = {
+    AuditCheckKind.DEVIATION: "m",
+    AuditCheckKind.DISTANCE_WITHIN: "m",
+    AuditCheckKind.DISTANCE_ACROSS: "m",
+    AuditCheckKind.NFZ: "m",
+    AuditCheckKind.CONTAINMENT: "",
+}
+
 #: The per-step (S + 1, m) array of a `mccd.simulation.SimOutput` that each check reads.
 STEP_ARRAYS = {
     AuditCheckKind.DEVIATION: "max_deviation",
@@ -192,16 +201,38 @@ class AuditCheck:
         return _LABELS[self.kind][2]
 
     @property
+    def unit(self) -> str:
+        """The unit of ``value``, ``limit`` and ``margin``: "m", or "" for the barycentric coordinate."""
+        return _UNITS[self.kind]
+
+    @property
+    def no_followers(self) -> bool:
+        """The containment check of a cluster without followers: nothing to check (its value is inf)."""
+        return self.kind == AuditCheckKind.CONTAINMENT and self.value == math.inf
+
+    def amount(self, x: float, digits: int = 6, *, at_least: bool = False) -> str:
+        """``x`` with the check's unit, e.g. "0.2472 m"; ``at_least``: ">= " before it (a capped distance)."""
+        unit = f" {self.unit}" if self.unit else ""
+        return f"{'>= ' if at_least else ''}{x:.{digits}g}{unit}"
+
+    @property
     def upper_bound(self) -> bool:
         """The limit bounds the value from above (it fails above the limit), else from below."""
         return CHECK_SENSE[self.kind] == "max"
 
     def describe(self) -> str:
         """One line for people."""
-        value = f">= {self.value:.6g}" if self.capped else f"{self.value:.6g}"
+        if self.no_followers:
+            return f"cluster '{self.cluster_name}': {self.label}: no followers, nothing to check"
+        value, margin = self.amount(self.value, at_least=self.capped), self.amount(self.margin, at_least=self.capped)
+        when = (
+            f"never below the simulation's distance cutoff {self.amount(self.value)}"
+            if self.capped
+            else f"worst at t = {self.worst_time:.6g} s"
+        )
         text = (
-            f"cluster '{self.cluster_name}': {self.label} {value} (limit {self.condition} = {self.limit:.6g}, "
-            f"margin {self.margin:.6g}, worst at t = {self.worst_time:.6g} s)"
+            f"cluster '{self.cluster_name}': {self.label} {value} (limit {self.condition} = "
+            f"{self.amount(self.limit)}, margin {margin}, {when})"
         )
         if not self.passed:
             text += f": FAILED first at t = {self.first_failure_time:.6g} s ({self.failed_steps} step(s))"

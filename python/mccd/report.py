@@ -39,7 +39,7 @@ from mccd.run_dir import (
     RunDurations,
     RunStatus,
 )
-from mccd.tables import AUDIT_COLUMNS, MARGINS_COLUMNS, audit_rows, margins_rows
+from mccd.tables import AUDIT_COLUMNS, MARGINS_COLUMNS, audit_notes, audit_rows, margins_rows
 
 __all__ = ["report_html", "write_report"]
 
@@ -231,6 +231,7 @@ def _audit_section(result: AuditResult | None) -> dict[str, Any] | None:
         "passed": result.passed,
         "columns": AUDIT_COLUMNS,
         "rows": [(row, c.passed) for row, c in zip(audit_rows(result), result.checks, strict=True)],
+        "notes": audit_notes(result),
         "failures": [c.describe() for c in result.failures_by_time],
     }
 

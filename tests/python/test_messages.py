@@ -1,5 +1,6 @@
-"""Messages that help (issue 26 §4): what to try when a limit leaves no plan, OMPL's own terms,
-the simulate stage's time under auto timing, and where a cruise speed comes from."""
+"""Messages that help (issue 26): what to try when a limit leaves no plan, OMPL's own terms,
+the simulate stage's time under auto timing, units and meaning in the audit table, clusters
+without followers, and where a cruise speed comes from."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ import mccd
 from mccd._core import PlanStatus
 from mccd.cli import main
 from mccd.cli.printing import no_plan_hint
+from mccd.tables import audit_notes, audit_rows, margins_rows
 from scenario_helpers import GOAL_A, SCENARIOS, START_A, tiny, write
 
 CASE2 = SCENARIOS / "paper_case2.toml"
@@ -25,6 +27,12 @@ def _cli(capsys, *argv) -> tuple[int, str, str]:
     out, err = capsys.readouterr()
     assert "Traceback" not in out + err
     return code, out, err
+
+
+def _no_followers() -> dict:
+    data = tiny()
+    del data["cluster"][0]["followers"]
+    return data
 
 
 # --------------------------------------------------------------------------------------------
@@ -113,6 +121,45 @@ def test_auto_timing_counts_its_confirming_simulation_as_the_simulate_stage(caps
     assert stages["timing"] + stages["simulate"] == pytest.approx(summary["timing"]["wall_time_s"], abs=0.01)
     printed = re.search(r"simulate (\d+\.\d+) s", out)
     assert printed is not None and float(printed.group(1)) == pytest.approx(stages["simulate"], abs=6e-4)
+
+
+# --------------------------------------------------------------------------------------------
+# The audit table
+
+
+def _audit(data: dict) -> mccd.AuditResult:
+    scenario = mccd.scenario_from_dict(data)
+    return mccd.audit(mccd.simulate(scenario, np.array([[START_A], [GOAL_A]]), progress=False), scenario)
+
+
+def test_audit_rows_give_their_unit_and_a_capped_distance_says_what_it_means():
+    result = _audit(tiny())
+    rows = {row[1]: row for row in audit_rows(result)}
+    deviation = rows["deviation <= delta"]
+    assert all(cell.endswith(" m") for cell in deviation[2:5]), deviation
+    within = rows["UAV-UAV >= 2 eps"]  # far apart: capped at the simulation's distance cutoff
+    check = next(c for c in result.checks if c.kind == mccd.AuditCheckKind.DISTANCE_WITHIN)
+    assert check.capped
+    assert within[2] == f">= {check.value:.4g} m" and within[3] == "1 m" and within[4] == f">= {check.margin:.4g} m"
+    notes = audit_notes(result)
+    assert any(n.startswith(f"'>= {check.value:.4g} m': the distance never fell below") for n in notes)
+    assert any("barycentric coordinate" in n and "no unit" in n for n in notes)
+    assert any(n.startswith("margin: ") for n in notes)
+    assert f"margin >= {check.margin:.6g} m" in check.describe() and "distance cutoff" in check.describe()
+
+
+def test_a_cluster_without_followers_says_no_followers():
+    scenario = mccd.scenario_from_dict(_no_followers())
+    row = margins_rows(scenario)[0]
+    assert row[3] == "no followers" and row[7] == "no followers"  # d_b and A: not "inf", "yes (-inf)"
+    assert "inf" not in " ".join(row)
+    containment = next(r for r in audit_rows(_audit(_no_followers())) if r[1] == "in leading triangle")
+    assert containment[2] == "no followers" and "inf" not in " ".join(containment)
+
+
+def test_mccd_check_shows_no_followers(capsys, tmp_path):
+    code, out, _ = _cli(capsys, "check", write(tmp_path, _no_followers()))
+    assert code == 0 and "no followers" in out and "-inf" not in out and " inf " not in out
 
 
 # --------------------------------------------------------------------------------------------

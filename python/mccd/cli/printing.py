@@ -16,7 +16,7 @@ from mccd.plan_io import Plan
 from mccd.planning import ASTAR, OMPL_PREFIX, available_planners
 from mccd.scenario import Scenario
 from mccd.simulation import SimOutput
-from mccd.tables import AUDIT_COLUMNS, MARGINS_COLUMNS, audit_rows, margins_rows
+from mccd.tables import AUDIT_COLUMNS, MARGINS_COLUMNS, audit_notes, audit_rows, margins_rows
 from mccd.timing import StepTiming, TimingMode
 from mccd.verify import PAPER_MODE_NOTE, PlanVerification
 
@@ -176,6 +176,8 @@ def audit_table(result: AuditResult, sim: SimOutput | None = None) -> Table:
 
 def print_audit(result: AuditResult, sim: SimOutput | None, console: Console) -> None:
     console.print(audit_table(result, sim))
+    for note in audit_notes(result):
+        console.print(f"  {note}", markup=False, soft_wrap=True)
     checks = [result.check(AuditCheckKind.DEVIATION, j) for j in range(len(result.cluster_names))]
     deviations = ", ".join(
         f"'{name}' {c.value:.4g} m <= delta {c.limit:.4g} m: {'yes' if c.passed else 'NO'}"
