@@ -97,7 +97,7 @@ def _run(args: argparse.Namespace, console: Console) -> int:
     out = Path(args.out)
     print_summary(outcome.scenario, console)
     result = outcome.plan_result
-    seed = outcome.summary["plan"].get("seed")  # the OMPL seed the pipeline planned with; None for the A*
+    seed = (outcome.summary["plan"].get("search") or {}).get("seed")  # the OMPL seed planned with; None for the A*
     console.print("plan: " + planner_stats_line(result, args.planner, seed), markup=False, soft_wrap=True)
     if outcome.plan is None:
         if result.diagnosis.message:
