@@ -34,6 +34,7 @@ __all__ = [
     "PLAN_FILE",
     "RENDER_STAGES",
     "REPORT_FILE",
+    "READABLE_RUN_FORMATS",
     "RUN_FORMAT",
     "SCENARIO_FILE",
     "SIM_FILE",
@@ -46,7 +47,10 @@ __all__ = [
 ]
 
 #: The ``format`` of ``summary.json``.
-RUN_FORMAT = "mccd-run/1"
+#: The summary.json format written. /2 (issue 26): the plan record describes the plan in plan.json and keeps
+#: what the search returned under ``search``; /1 directories (the search's stats beside the plan) still load.
+RUN_FORMAT = "mccd-run/2"
+READABLE_RUN_FORMATS = ("mccd-run/1", RUN_FORMAT)
 SCENARIO_FILE = "scenario.toml"
 PLAN_FILE = "plan.json"
 SIM_FILE = "sim.npz"
@@ -187,9 +191,10 @@ def _read_summary(directory: Path) -> dict[str, Any]:
         raise _error(directory, message, SUMMARY_FILE) from None
     except (UnicodeDecodeError, json.JSONDecodeError, RecursionError) as exc:
         raise _error(directory, f"cannot read {SUMMARY_FILE}: {exc}", SUMMARY_FILE) from None
-    if not isinstance(summary, dict) or summary.get("format") != RUN_FORMAT:
+    if not isinstance(summary, dict) or summary.get("format") not in READABLE_RUN_FORMATS:
         found = summary.get("format") if isinstance(summary, dict) else None
-        raise _error(directory, f"{SUMMARY_FILE} format must be '{RUN_FORMAT}', got {found!r}", "format")
+        allowed = " or ".join(f"'{f}'" for f in READABLE_RUN_FORMATS)
+        raise _error(directory, f"{SUMMARY_FILE} format must be {allowed}, got {found!r}", "format")
     for key in ("scenario", "status"):
         if key not in summary:
             raise _error(directory, f"{SUMMARY_FILE} has no '{key}'", key)

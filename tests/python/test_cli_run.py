@@ -60,7 +60,7 @@ def test_run_paper_case2_writes_plan_sim_summary_and_report(capsys, tmp_path):
     ):
         assert word in out
     summary = json.loads((out_dir / "summary.json").read_text())
-    assert summary["format"] == "mccd-run/1" and summary["status"] == "ok" and summary["exit_code"] == 0
+    assert summary["format"] == "mccd-run/2" and summary["status"] == "ok" and summary["exit_code"] == 0
     assert summary["scenario"]["name"] == "paper_case2"
     # Refined (the default of run): the grid plan's 9 steps merge into a few (2 or 3: which of the
     # equally cheap grid plans the A*'s tie-breaking returns decides).

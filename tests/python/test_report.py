@@ -176,6 +176,7 @@ def _old_layout(run_dir) -> None:
     data.update(stats=search["stats"], cost_kind=search["cost_kind"], objective=search["objective"])
     plan_path.write_text(json.dumps(data))
     summary = json.loads(summary_path.read_text())
+    summary["format"] = "mccd-run/1"
     record = summary["plan"]
     search = record.pop("search")
     record.update({k: search[k] for k in ("stats", "cost_kind", "objective", "seed", "cost_trace", "notes")})

@@ -1,7 +1,7 @@
 """``--json``: one machine-readable document on standard output, and nothing else there.
 
 A command run with ``--json`` prints exactly one JSON document on stdout, whatever happens: its
-result (``format`` ``mccd-check/1``, ``mccd-plan-result/1``, ``mccd-verify/1``) or, for bad input,
+result (``format`` ``mccd-check/1``, ``mccd-plan-result/2``, ``mccd-verify/1``) or, for bad input,
 an error document (`ERROR_FORMAT`). Human-readable messages and warnings go to stderr. The exit
 codes are those of the command without ``--json``. The formats are described in
 ``docs/command-line.md#json-output``.
@@ -29,7 +29,7 @@ __all__ = [
 
 #: ``format`` of the documents of ``mccd check --json``, ``mccd plan --json``, ``mccd verify --json``.
 CHECK_FORMAT = "mccd-check/1"
-PLAN_RESULT_FORMAT = "mccd-plan-result/1"
+PLAN_RESULT_FORMAT = "mccd-plan-result/2"  # /2 (issue 26): the search's numbers under plan.search
 VERIFY_FORMAT = "mccd-verify/1"
 #: ``format`` of the document any ``--json`` command prints instead when its input is bad (exit 2).
 ERROR_FORMAT = "mccd-error/1"
