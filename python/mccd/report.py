@@ -20,7 +20,7 @@ from importlib import resources
 from pathlib import Path
 from typing import Any, Literal
 
-from mccd import __version__, _core
+from mccd import __version__, _core, style
 from mccd._core import InvalidInputError
 from mccd.atomic_write import write_text
 from mccd.audit import AuditResult, audit
@@ -401,6 +401,7 @@ def report_html(
         "timings": _timings(run),
         "files": _files(run, [f for item in figure_items for f in item["files"]]),
         "version": __version__,
+        "colours": {"fail": style.FAIL_COLOUR, "ok": style.OK_COLOUR, "warn": style.WARN_COLOUR},  # one palette
     }
     template_text = resources.files("mccd").joinpath("templates", _TEMPLATE).read_text(encoding="utf-8")
     environment = jinja2.Environment(autoescape=True, undefined=jinja2.StrictUndefined, keep_trailing_newline=True)

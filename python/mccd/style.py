@@ -20,6 +20,7 @@ __all__ = [
     "OK_COLOUR",
     "PATH_LINE",
     "TRIANGLE_LINE",
+    "WARN_COLOUR",
     "cluster_colour",
     "rgb",
 ]
@@ -32,6 +33,8 @@ CLUSTER_COLOURS = ("#0072B2", "#E69F00", "#009E73", "#CC79A7", "#56B4E9", "#8C56
 FAIL_COLOUR = "#D62728"
 #: A verdict that holds.
 OK_COLOUR = "#1A7F37"
+#: A verdict that cannot be shown (an incomplete run directory: the report's amber banner).
+WARN_COLOUR = "#B06000"
 #: A limit that holds.
 LIMIT_COLOUR = "#333333"
 #: No-fly zones.
