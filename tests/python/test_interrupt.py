@@ -1,15 +1,22 @@
 """Ctrl-C stops a long planner run, with or without a progress callback: the planners run with the GIL
-released and check for pending signals about every 0.25 s.
+released and check for pending signals about every 0.25 s. It stops a sweep or a benchmark on
+Dask cleanly (issue 26).
 
-No timing is asserted (interrupt latency is measured by benchmarks/bench_limits.py): every run here has
-a budget far longer than the test's guard, so it ends within the guard only if the interrupt stops it.
+No timing is asserted (interrupt latency is measured by benchmarks/bench_limits.py, and a sweep's by
+benchmarks/bench_sweep_interrupt.py): every run here has a budget far longer than the test's guard, so
+it ends within the guard only if the interrupt stops it.
 """
 
 from __future__ import annotations
 
+import os
+import signal
 import subprocess
 import sys
+import time
+from pathlib import Path
 
+import psutil
 import pytest
 
 import mccd
@@ -53,3 +60,140 @@ def test_ctrl_c_stops_a_planner_run(planner, scenario, moves, with_callback):
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["interrupted"], done.stdout
+
+
+# ------------------------------------------------------------------ sweeps and benchmarks (issue 26)
+#
+# Ctrl-C reaches a command in two ways: a terminal sends SIGINT to the whole foreground process group
+# (the command, its Dask workers and what they started), `kill -INT` to the command alone. Either way
+# the command exits with 130, prints one line and no traceback, and leaves no process running.
+
+
+def _group(pgid: int) -> list[psutil.Process]:
+    members = []
+    for process in psutil.process_iter():
+        try:
+            if os.getpgid(process.pid) == pgid:
+                members.append(process)
+        except (OSError, psutil.Error):
+            continue
+    return members
+
+
+def _commands(processes: list[psutil.Process]) -> dict[int, str]:
+    commands = {}
+    for process in processes:
+        try:
+            commands[process.pid] = " ".join(process.cmdline())
+        except psutil.Error:  # gone meanwhile
+            continue
+    return commands
+
+
+def _running(processes: list[psutil.Process], known: dict[int, str]) -> list[str]:
+    """The processes still running (not zombies), but multiprocessing's resource tracker, which by
+    design outlives its parent a moment, until it reads the end of its pipe. ``known``: the
+    command lines seen before (an exiting process has none left)."""
+    running = []
+    for process in processes:
+        try:
+            if process.status() == psutil.STATUS_ZOMBIE:
+                continue
+            command = " ".join(process.cmdline()) or known.get(process.pid, "")
+        except psutil.Error:  # gone meanwhile
+            continue
+        if "multiprocessing.resource_tracker" not in command:
+            running.append(f"{process.pid}: {command}")
+    return running
+
+
+def _interrupt(argv: list[str], ready, *, to_group: bool) -> tuple[subprocess.Popen, str]:
+    """Starts ``mccd ARGV`` in a session of its own, sends SIGINT once ``ready(process)`` holds, and
+    returns the process (ended) and its stderr, after checking that it left nothing running."""
+    process = subprocess.Popen(
+        [sys.executable, "-m", "mccd", *argv],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        text=True,
+        start_new_session=True,
+    )
+    try:
+        deadline = time.monotonic() + GUARD_S
+        while not ready(process) and process.poll() is None:
+            assert time.monotonic() < deadline, "the moment to interrupt never came"
+            time.sleep(0.02)
+        known = _commands(_group(process.pid))
+        (os.killpg if to_group else os.kill)(process.pid, signal.SIGINT)
+        _, err = process.communicate(timeout=GUARD_S)
+        assert _running(_group(process.pid), known) == []  # nothing outlives the command
+        deadline = time.monotonic() + 10
+        while [p for p in _group(process.pid) if p.status() != psutil.STATUS_ZOMBIE]:
+            assert time.monotonic() < deadline, _commands(_group(process.pid))  # the tracker, too, ends
+            time.sleep(0.1)
+        return process, err
+    finally:
+        for leftover in _group(process.pid):
+            leftover.kill()
+        if process.poll() is None:
+            process.kill()
+            process.communicate()
+
+
+def _slow_sweep(tmp_path: Path) -> Path:
+    """Twelve points that each plan paper case 1 with 8 moves (about a second each)."""
+    path = tmp_path / "slow.toml"
+    path.write_text(
+        f'name = "slow"\n[base]\nscenario = "{SCENARIOS / "paper_case1.toml"}"\n[axes]\nmoves = [8]\n'
+        '"scenario.timing.step_duration" = {start = 10, stop = 22}\n[run]\nstop_after = "plan"\n'
+    )
+    return path
+
+
+@pytest.mark.parametrize(
+    ("moment", "delay_s", "to_group"),
+    [
+        ("start-up", 0.0, True),  # the sweep file is read: Dask is being imported, the cluster made
+        ("start-up", 0.6, True),
+        ("start-up", 1.2, True),
+        ("start-up", 0.6, False),
+        ("points", 0.0, True),  # a point is stored: the workers run points
+        ("points", 0.0, False),
+    ],
+)
+def test_ctrl_c_stops_a_sweep_cleanly(moment, delay_s, to_group, tmp_path):
+    out = tmp_path / "out"
+    marker = (lambda: out / "sweep.json") if moment == "start-up" else (lambda: next((out / "points").glob("*"), None))
+    seen: list[float] = []
+
+    def ready(_process: subprocess.Popen) -> bool:
+        path = marker()
+        if path is None or not path.exists():
+            return False
+        if not seen:
+            seen.append(time.monotonic())
+        return time.monotonic() - seen[0] >= delay_s
+
+    argv = ["sweep", str(_slow_sweep(tmp_path)), "--out", str(out), "--workers", "2", "--no-progress"]
+    process, err = _interrupt(argv, ready, to_group=to_group)
+    assert process.returncode == 130, err
+    assert err == "interrupted\n", err  # one line: no traceback, no log line from Dask
+
+
+@pytest.mark.parametrize("to_group", [True, False])
+def test_ctrl_c_stops_a_parallel_benchmark_and_its_runs(to_group, tmp_path):
+    """The runs (fresh processes started by the Dask workers) would go on for a minute."""
+
+    def ready(process: subprocess.Popen) -> bool:
+        commands = []
+        for member in _group(process.pid):
+            try:
+                commands.append(" ".join(member.cmdline()))
+            except psutil.Error:
+                continue
+        return sum("mccd.bench.worker" in c for c in commands) == 2
+
+    scenario = SCENARIOS / "eight_sparse_clusters_uneven.toml"
+    argv = ["bench", str(scenario), "--planners", "astar-4", "--budgets", "60,59", "--jobs", "2", "--no-progress"]
+    process, err = _interrupt([*argv, "--out", str(tmp_path / "bench")], ready, to_group=to_group)
+    assert process.returncode == 130, err
+    assert err == "interrupted\n", err

@@ -9,17 +9,26 @@ worker dies with it, which is why they retry). Tasks are handed to workers as th
 (``worker-saturation`` 1), and the workers do not run Dask's statistical profiler (it would take
 its samples from the points' cores). Dask sets the
 workers' BLAS and OpenMP thread pools to one thread (``distributed.nanny.pre-spawn-environ``).
+
+Ctrl-C is this process's alone: the cluster's threads and worker processes are started with
+SIGINT blocked (a terminal sends it to the whole process group, and a worker would print its
+tracebacks), and a Ctrl-C that comes while the cluster starts waits until it has started, since
+Dask cannot close a half-started cluster. When the block ends with an exception (Ctrl-C
+included), the work in flight is abandoned: the worker processes and what they started are
+killed, not waited for, so the command exits at once and leaves no process behind.
 """
 
 from __future__ import annotations
 
 import logging
+import multiprocessing.resource_tracker
 import os
+import signal
 from collections.abc import Iterator
-from contextlib import contextmanager
+from contextlib import contextmanager, nullcontext
 from typing import Any
 
-__all__ = ["dask_client", "local_workers"]
+__all__ = ["dask_client", "interrupts_deferred", "local_workers"]
 
 
 def local_workers() -> int:
@@ -28,10 +37,30 @@ def local_workers() -> int:
 
 
 @contextmanager
+def interrupts_deferred() -> Iterator[None]:
+    """Blocks SIGINT in the calling thread while the block runs; a Ctrl-C that came meanwhile
+    raises KeyboardInterrupt as the block ends. Threads started in the block, and the processes
+    they start, keep SIGINT blocked (a thread inherits its creator's signal mask, a process its
+    forking thread's, across exec too)."""
+    if not hasattr(signal, "pthread_sigmask"):  # not POSIX: nothing to block
+        yield
+        return
+    # multiprocessing unblocks SIGINT in the thread that first starts its resource tracker: start
+    # it now, so that no thread of the cluster does.
+    multiprocessing.resource_tracker.ensure_running()
+    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    try:
+        yield
+    finally:
+        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+
+
+@contextmanager
 def dask_client(address: str | None, workers: int | None, memory_mb: float | None) -> Iterator[tuple[Any, str]]:
     """``with dask_client(address, workers, memory_mb) as (client, label)``: a Dask client on the
     scheduler at ``address``, or on a new local cluster of ``workers`` processes (default
-    `local_workers`) with ``memory_mb`` each (None: no limit), closed on exit; ``label`` names it."""
+    `local_workers`) with ``memory_mb`` each (None: no limit), closed on exit; ``label`` names it.
+    An exception in the block (Ctrl-C included) kills the local cluster's workers (module docstring)."""
     import dask
     from distributed import Client, LocalCluster
 
@@ -50,18 +79,76 @@ def dask_client(address: str | None, workers: int | None, memory_mb: float | Non
         "distributed.worker.memory.spill": False,
         "distributed.worker.memory.pause": False,
     }
-    with (
-        dask.config.set(settings),
-        LocalCluster(
-            n_workers=n,
-            threads_per_worker=1,
-            processes=True,
-            memory_limit=0 if memory_mb is None else f"{memory_mb}MiB",  # the planner's unit
-            dashboard_address=":0",  # no fixed port: another cluster may hold 8787
-            scheduler_kwargs={"dashboard": False},
-            worker_dashboard_address=None,
-            silence_logs=logging.ERROR,
-        ) as cluster,
-        Client(cluster) as client,
-    ):
-        yield client, f"local cluster ({n} worker process{'es' if n != 1 else ''})"
+    cluster = client = None
+    abandoned = False
+    try:
+        with dask.config.set(settings):
+            with interrupts_deferred():
+                cluster = LocalCluster(
+                    n_workers=n,
+                    threads_per_worker=1,
+                    processes=True,
+                    memory_limit=0 if memory_mb is None else f"{memory_mb}MiB",  # the planner's unit
+                    dashboard_address=":0",  # no fixed port: another cluster may hold 8787
+                    scheduler_kwargs={"dashboard": False},
+                    worker_dashboard_address=None,
+                    silence_logs=logging.ERROR,
+                )
+                client = Client(cluster)
+            yield client, f"local cluster ({n} worker process{'es' if n != 1 else ''})"
+    except BaseException:
+        abandoned = True
+        raise
+    finally:
+        # A second Ctrl-C must not cut the shutdown short; Dask's complaints about the workers
+        # killed (lost connections) are no news.
+        with interrupts_deferred(), _quiet() if abandoned else nullcontext():
+            if abandoned and cluster is not None:
+                _kill_workers(cluster)
+            if client is not None:
+                client.close()
+            if cluster is not None:
+                cluster.close()
+
+
+@contextmanager
+def _quiet() -> Iterator[None]:
+    """No log record is emitted while the block runs (a moment: the shutdown of an abandoned
+    cluster). Dask's loggers have levels of their own, and the cluster resets its handlers' levels
+    as it closes, so only `logging.disable` silences them all."""
+    previous = logging.root.manager.disable
+    logging.disable(logging.CRITICAL)
+    try:
+        yield
+    finally:
+        logging.disable(previous)
+
+
+def _kill_workers(cluster: Any) -> None:
+    """Kills the local cluster's worker processes and every process they started, after telling
+    their nannies not to restart them. Dask's own close would wait for the running tasks."""
+    import psutil
+
+    nannies = list(cluster.workers.values())
+
+    async def no_restarts() -> None:
+        for nanny in nannies:
+            nanny.close_gracefully(reason="mccd: the work was abandoned")
+
+    cluster.sync(no_restarts)
+    workers, descendants = [], []
+    for nanny in nannies:
+        try:
+            worker = psutil.Process(nanny.pid)
+            descendants += worker.children(recursive=True)
+            workers.append(worker)
+        except (psutil.NoSuchProcess, ValueError, TypeError):  # gone already, or never started (pid None)
+            continue
+    for process in [*workers, *descendants]:
+        try:
+            process.kill()
+        except psutil.NoSuchProcess:
+            pass
+    # Only the workers are waited for: they are this process's children. The others are dead once
+    # killed (SIGKILL), and whoever adopted them reaps them.
+    psutil.wait_procs(workers, timeout=5)

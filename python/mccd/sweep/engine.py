@@ -28,6 +28,7 @@ import time
 import uuid
 from collections import deque
 from collections.abc import Callable
+from contextlib import closing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -156,16 +157,19 @@ def run_sweep(
             executing = tables_at = time.perf_counter()
             failed = sum(1 for r in rows.values() if r.get("status") != OK)
             batches = _execute(client, tasks, progress, initial=len(rows), total=len(points), failed=failed)
-            for batch in batches:
-                write_rows(out, [r for r in batch if not r.pop(TRANSIENT, False)])
-                for row in batch:
-                    rows[row["point_id"]] = row
-                    outcome.ran += 1
-                    if on_row is not None:
-                        on_row(row)
-                if time.perf_counter() - tables_at > TABLE_INTERVAL_S:
-                    write_tables(out, list(rows.values()), axes)
-                    tables_at = time.perf_counter()
+            # closing: an interrupt between two batches ends the generator (and its tasks) here,
+            # while the client is still open, not when it is collected.
+            with closing(batches):
+                for batch in batches:
+                    write_rows(out, [r for r in batch if not r.pop(TRANSIENT, False)])
+                    for row in batch:
+                        rows[row["point_id"]] = row
+                        outcome.ran += 1
+                        if on_row is not None:
+                            on_row(row)
+                    if time.perf_counter() - tables_at > TABLE_INTERVAL_S:
+                        write_tables(out, list(rows.values()), axes)
+                        tables_at = time.perf_counter()
             outcome.timings["execute_s"] = time.perf_counter() - executing
     outcome.rows = [rows[p.point_id] for p in points]
     write_tables(out, outcome.rows, axes)
