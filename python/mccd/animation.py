@@ -30,8 +30,8 @@ from mccd._core import ErrorCode, InvalidInputError, NotAvailableError
 from mccd.atomic_write import atomic_binary, atomic_path, refuse_to_overwrite_inputs
 from mccd.audit import CHECK_KINDS, AuditCheckKind
 from mccd.flight_frames import FlightFrames, flight_frames
+from mccd.progress import Progress, progress_steps
 from mccd.run_dir import ANIMATION_FILE, PLAN_FILE, SCENARIO_FILE, SIM_FILE, SUMMARY_FILE, Run
-from mccd.simulation import Progress
 
 if TYPE_CHECKING:
     from matplotlib.figure import Figure
@@ -130,8 +130,8 @@ def write_animation(
 
     ``path``: a ``.gif`` or ``.mp4`` file (default: `ANIMATION_FILE` in the run directory). The
     whole flight takes ``length_s`` seconds at ``fps`` frames per second (at least 2 frames).
-    ``progress``: True shows a tqdm bar on stderr (only on a terminal), a callable receives the
-    fraction done, False/None shows nothing. Raises InvalidInputError for another suffix, bad
+    ``progress``: True shows a bar on stderr (only on a terminal: `mccd.progress.bars_drawn`), a
+    callable receives the fraction done, False/None shows nothing. Raises InvalidInputError for another suffix, bad
     settings, a run without a simulation or a path that is one of the run's files;
     NotAvailableError for an MP4 without ffmpeg.
     """
@@ -168,7 +168,10 @@ def write_animation(
     with _interrupts_between_frames() as interrupted:
         frames = flight_frames(run.sim, run.scenario, frame_count(fps, length_s))
         scene = _Scene(run, frames, dpi)
-        with _encoder(target, suffix, scene, fps) as encode, _progress(progress, frames.num_frames, run) as tick:
+        with (
+            _encoder(target, suffix, scene, fps) as encode,
+            progress_steps(progress, frames.num_frames, f"animating {run.scenario.name}", "frame") as tick,
+        ):
             for f in range(frames.num_frames):
                 interrupted()
                 encode(scene.render(f))
@@ -260,29 +263,6 @@ def _mp4_encoder(target: Path, size: tuple[int, int], fps: float) -> Iterator[Ca
             writer.close()  # ffmpeg finishes the file (or is killed on Ctrl-C)
         if tmp.stat().st_size == 0:
             raise OSError(f"{target}: ffmpeg wrote no video (see its messages above)")
-
-
-@contextmanager
-def _progress(progress: Progress, total: int, run: Run) -> Iterator[Callable[[], None]]:
-    if progress is None or progress is False:
-        yield lambda: None
-    elif callable(progress):
-        done = [0]
-
-        def tick() -> None:
-            done[0] += 1
-            progress(done[0] / total)
-
-        yield tick
-    else:
-        from tqdm import tqdm
-
-        with tqdm(total=total, desc=f"animating {run.scenario.name}", unit="frame", leave=False, disable=None) as bar:
-
-            def advance() -> None:
-                bar.update(1)
-
-            yield advance
 
 
 # --------------------------------------------------------------------------------------------

@@ -322,8 +322,8 @@ def simulate(
     `default_distance_cutoff`. ``step_durations`` (K - 1,) (s) replaces the scenario's timing; unset,
     the scenario's ``[timing]`` mode chooses them (`mccd.step_timing` with these settings; ``auto``
     runs its search and returns its confirming simulation). ``progress``: True shows a tqdm bar on stderr
-    (only on a terminal), a callable receives the fraction done (0..1] about every 1 %, False/None
-    shows nothing.
+    (only on a terminal: `mccd.progress.bars_drawn`), a callable receives the fraction done (0..1]
+    about every 1 %, False/None shows nothing.
     Raises InvalidInputError for a plan that does not fit the scenario and, unless ``force``, for a
     cluster that Theorem 3 finds unstable or a dt beyond RK4's stability limit; NumericalError
     when the closed loop reaches a singular state.
@@ -401,14 +401,13 @@ def _progress_callback(progress: Progress, name: str) -> tuple[Callable[[float],
         return None, lambda: None
     if callable(progress):
         return progress, lambda: None
-    from tqdm import tqdm  # a declared dependency; imported only when a bar is wanted
+    from mccd.progress import progress_bar  # it imports this module
 
-    bar = tqdm(
+    bar = progress_bar(
         total=100,
         desc=f"simulating {name}",
         unit="%",
         leave=False,
-        disable=None,
         bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]",
     )
 

@@ -8,6 +8,7 @@ import sys
 
 import pytest
 
+import mccd.progress
 from mccd import _core
 from mccd.cli import main
 from mccd.cli import plan as plan_command
@@ -47,7 +48,8 @@ def test_plan_prints_no_progress_off_a_terminal(capsys, tmp_path):
     assert code == 0 and err == "" and "solved" in out
 
 
-def test_the_display_shows_the_planner_statistics(capsys):
+def test_the_display_shows_the_planner_statistics(capsys, monkeypatch):
+    monkeypatch.setattr(mccd.progress, "bars_drawn", lambda: True)  # as on a terminal
     display = PlanDisplay("planning tiny (astar)")
     assert capsys.readouterr().err == ""  # nothing until the planner reports
     stats = _core.PlanStats()
@@ -73,6 +75,7 @@ def test_plan_feeds_the_display_on_a_terminal(capsys, monkeypatch, tmp_path):
 
     monkeypatch.setattr(plan_command, "plan", plan_and_report)
     monkeypatch.setattr(plan_command, "progress_wanted", lambda args: True)
+    monkeypatch.setattr(mccd.progress, "bars_drawn", lambda: True)  # as on a terminal
     path = write(tmp_path, tiny())
     assert main(["plan", str(path), "--out", str(tmp_path / "plan.json")]) == 0
     out, err = capsys.readouterr()
@@ -80,8 +83,8 @@ def test_plan_feeds_the_display_on_a_terminal(capsys, monkeypatch, tmp_path):
     assert "planning tiny (astar): " in err and "expanded" in err and "expanded" in out  # status on stderr
 
 
-def test_no_progress_option_is_on_plan_run_and_simulate(capsys):
-    for command in ("plan", "run", "simulate"):
+def test_no_progress_option_is_on_every_command_with_a_bar(capsys):
+    for command in ("plan", "run", "simulate", "report", "animate", "sweep", "bench"):
         assert main([command, "--help"]) == 0
         assert "--no-progress" in capsys.readouterr().out
 

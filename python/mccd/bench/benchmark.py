@@ -138,7 +138,8 @@ def run_benchmark(
     ``planners``: benchmark names ("astar-8", "astar-4", "ompl-<name>"), "astar" for both A* move
     modes, or None / "all" for every planner of this build. Raises ``InvalidInputError`` for bad
     input (naming the value) and ``NotAvailableError`` for an OMPL planner this build lacks; a
-    planner that fails to solve is a row of the results, never an exception.
+    planner that fails to solve is a row of the results, never an exception. ``progress``: a bar
+    of the runs on stderr, only on a terminal (`mccd.progress.bars_drawn`).
     """
     stems, clusters = _scenarios(scenarios)
     names = resolve_planners(planners)

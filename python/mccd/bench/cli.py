@@ -11,6 +11,7 @@ from pathlib import Path
 
 from mccd import _core
 from mccd.bench.budgets import DEFAULT_BUDGETS, DEFAULT_SEEDS, validate_budgets
+from mccd.cli.progress import add_progress_option, progress_wanted
 
 __all__ = ["add_options", "parse_budgets", "run_from_args"]
 
@@ -64,7 +65,7 @@ def add_options(parser: argparse.ArgumentParser, *, out_default: str) -> None:
         "--jobs", type=_count, default=1, metavar="N", help="worker processes at once, each pinned to its own core"
     )
     parser.add_argument("--out", default=out_default, metavar="DIR", help="output directory")
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_progress_option(parser)
 
 
 def run_from_args(args: argparse.Namespace, scenarios: Sequence[str | Path]) -> int:
@@ -79,7 +80,7 @@ def run_from_args(args: argparse.Namespace, scenarios: Sequence[str | Path]) -> 
         seeds=args.seeds,
         jobs=args.jobs,
         out=args.out,
-        progress=not args.no_progress,
+        progress=progress_wanted(args),
     )
     print(markdown_tables(result.summary, result.meta["settings"]["clusters"]))
     print(f"wrote {len(result.files)} files to {args.out}: " + ", ".join(p.name for p in result.files))

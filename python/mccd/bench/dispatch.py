@@ -30,15 +30,16 @@ def _run_on_own_core(spec: RunSpec, cores: list[int | None], scratch: str) -> Ru
 def execute_runs(
     specs: Sequence[RunSpec], jobs: int = 1, progress: bool = True, on_done: Callable[[RunRecord], None] | None = None
 ) -> list[RunRecord]:
-    """The records of ``specs`` (in their order), ``jobs`` fresh processes at a time, with a tqdm bar."""
-    from tqdm import tqdm
+    """The records of ``specs`` (in their order), ``jobs`` fresh processes at a time, with a
+    progress bar (`mccd.progress.progress_bar`: only on a terminal)."""
+    from mccd.progress import progress_bar
 
     cores = usable_cores(jobs)
     order = sorted(specs, key=lambda s: -s.budget_s)
     records: dict[int, RunRecord] = {}
     with (
         tempfile.TemporaryDirectory(prefix="mccd-bench-") as tmp,
-        tqdm(total=len(order), disable=not progress, unit="run", dynamic_ncols=True) as bar,
+        progress_bar(progress, total=len(order), unit="run", dynamic_ncols=True) as bar,
     ):
 
         def done(record: RunRecord) -> None:

@@ -11,6 +11,7 @@ from rich.console import Console
 from mccd.animation import DEFAULT_DPI, DEFAULT_FPS, DEFAULT_LENGTH_S, FORMATS, frame_count, write_animation
 from mccd.atomic_write import refuse_to_overwrite_inputs
 from mccd.cli.options import Subparsers, command, positive_float, positive_int
+from mccd.cli.progress import add_progress_option, progress_wanted
 from mccd.exit_codes import ExitCode
 from mccd.run_dir import ANIMATION_FILE, PLAN_FILE, SCENARIO_FILE, SIM_FILE, SUMMARY_FILE, load_run
 
@@ -33,6 +34,7 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
     parser.add_argument(
         "--dpi", type=positive_int, default=DEFAULT_DPI, metavar="N", help="pixels per inch of the figure (6 in high)"
     )
+    add_progress_option(parser)
     parser.set_defaults(handler=_animate)
 
 
@@ -43,7 +45,7 @@ def _animate(args: argparse.Namespace, console: Console) -> int:
     refuse_to_overwrite_inputs([out], inputs, field="out")
     run = load_run(directory)
     start = time.perf_counter()
-    path = write_animation(run, out, fps=args.fps, length_s=args.length, dpi=args.dpi, progress=True)
+    path = write_animation(run, out, fps=args.fps, length_s=args.length, dpi=args.dpi, progress=progress_wanted(args))
     seconds = time.perf_counter() - start
     console.print(
         f"animated '{run.scenario.name}': {frame_count(args.fps, args.length)} frames at {args.fps:g} fps "

@@ -3,19 +3,20 @@
 A one-line tqdm status on stderr: seconds since the start and the planner's running statistics (expanded and
 generated nodes, step certificates, memory). It is fed by the planner's progress callback, which
 the C++ search calls about every 0.25 s (the rate limit is in C++), so the display costs a few
-microseconds per call. The display is shown only on a terminal (`progress_wanted`).
+microseconds per call. The display is shown only on a terminal (`progress_wanted`, by the rule of
+every bar: `mccd.progress.bars_drawn`).
 """
 
 from __future__ import annotations
 
 import argparse
-import sys
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
 from typing import TYPE_CHECKING, Never
 
 from mccd import _core
+from mccd.progress import bars_drawn, progress_bar
 
 if TYPE_CHECKING:
     from tqdm import tqdm
@@ -26,24 +27,16 @@ __all__ = ["PlanDisplay", "add_progress_option", "plan_progress", "progress_want
 def add_progress_option(parser: argparse.ArgumentParser) -> None:
     """``--no-progress``: no progress display even on a terminal."""
     parser.add_argument(
-        "--no-progress", action="store_true", help="no progress display (it is shown only when stdout is a terminal)"
+        "--no-progress",
+        action="store_true",
+        help="no progress display (it is shown only when stdout and stderr are both terminals)",
     )
 
 
 def progress_wanted(args: argparse.Namespace) -> bool:
-    """Whether to show progress: not ``--no-progress``, and both stdout and stderr are terminals (a
-    redirected stdout is a script or a log, where a live display is noise; it is drawn on stderr)."""
-    if getattr(args, "no_progress", False):
-        return False
-    return _isatty(sys.stdout) and _isatty(sys.stderr)
-
-
-def _isatty(stream: object) -> bool:
-    isatty = getattr(stream, "isatty", None)
-    try:
-        return bool(isatty()) if callable(isatty) else False
-    except (OSError, ValueError):
-        return False
+    """Whether to show progress: not ``--no-progress``, and bars are drawn here at all
+    (`mccd.progress.bars_drawn`: stdout and stderr are both terminals)."""
+    return not getattr(args, "no_progress", False) and bars_drawn()
 
 
 def _describe(stats: _core.PlanStats) -> str:
@@ -65,9 +58,7 @@ class PlanDisplay:
     def __call__(self, stats: _core.PlanStats) -> None:
         bar = self._bar
         if bar is None:
-            from tqdm import tqdm  # a declared dependency; imported only when a display is shown
-
-            bar = self._bar = tqdm(desc=self._label, bar_format="{desc}: {postfix}", leave=False, file=sys.stderr)
+            bar = self._bar = progress_bar(desc=self._label, bar_format="{desc}: {postfix}", leave=False)
         seconds = time.perf_counter() - self._start
         bar.set_postfix_str(f"{seconds:.1f} s | {_describe(stats)}", refresh=False)
         bar.refresh()

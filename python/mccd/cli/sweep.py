@@ -8,6 +8,7 @@ from collections import Counter
 from rich.console import Console
 
 from mccd.cli.options import DefaultsFormatter, Subparsers
+from mccd.cli.progress import add_progress_option, progress_wanted
 from mccd.exit_codes import ExitCode
 
 __all__ = ["register"]
@@ -35,7 +36,7 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
         default=None,
         help="worker processes of the local cluster (default: one per usable core)",
     )
-    parser.add_argument("--no-progress", action="store_true", help="no progress bar")
+    add_progress_option(parser)
     parser.set_defaults(handler=_sweep)
 
 
@@ -52,7 +53,7 @@ def _sweep(args: argparse.Namespace, console: Console) -> int:
             field="workers",
         )
     outcome = run_sweep(
-        args.sweep, args.out, scheduler=args.scheduler, workers=args.workers, progress=not args.no_progress
+        args.sweep, args.out, scheduler=args.scheduler, workers=args.workers, progress=progress_wanted(args)
     )
     counts = Counter(str(r.get("status")) for r in outcome.rows)
     where = f" on {outcome.scheduler}" if outcome.scheduler else ""

@@ -35,6 +35,7 @@ from typing import Any
 
 from mccd._core import ErrorCode, InvalidInputError
 from mccd.atomic_write import refuse_to_overwrite_inputs, write_text
+from mccd.progress import progress_bar
 from mccd.sweep.cluster import dask_client
 from mccd.sweep.points import SweepBase, SweepPoint, build_points, check_points
 from mccd.sweep.results import stored_rows, write_rows, write_tables
@@ -101,7 +102,8 @@ def run_sweep(
     """Runs every point of the sweep file ``sweep`` not yet stored in ``out``; returns the outcome.
 
     ``scheduler``: the address of a running Dask scheduler (``tcp://host:8786``); None starts a
-    local cluster of ``workers`` single-threaded processes (default `local_workers`). Raises the
+    local cluster of ``workers`` single-threaded processes (default `local_workers`). ``progress``:
+    a bar of the points on stderr, only on a terminal (`mccd.progress.bars_drawn`). Raises the
     sweep file's SweepError (every problem listed) before anything runs, and InvalidInputError for
     a bad ``workers``, ``out``, or a scheduler without workers.
     """
@@ -227,7 +229,6 @@ def _execute(client: Any, tasks: list[PointTask], progress: bool, *, initial: in
     """Yields each finished task's rows (a crashed or unrunnable point's too)."""
     from distributed import as_completed
     from distributed.scheduler import KilledWorker
-    from tqdm import tqdm
 
     queue = deque(tasks)
     in_flight: dict[str, tuple[Any, list[PointTask], int]] = {}  # task key -> (future, batch, attempt)
@@ -254,7 +255,7 @@ def _execute(client: Any, tasks: list[PointTask], progress: bool, *, initial: in
             submit([queue.popleft() for _ in range(n)], 0)
 
     refill()
-    with tqdm(total=total, initial=initial, disable=not progress, unit="point", dynamic_ncols=True) as bar:
+    with progress_bar(progress, total=total, initial=initial, unit="point", dynamic_ncols=True) as bar:
         try:
             for future in pending:
                 _, batch, attempt = in_flight.pop(future.key)
