@@ -1,6 +1,6 @@
 """Ctrl-C stops a long planner run, with or without a progress callback: the planners run with the GIL
 released and check for pending signals about every 0.25 s. It stops a sweep or a benchmark on
-Dask cleanly (issue 26).
+Dask cleanly, and a command with --json still prints one document (issue 26).
 
 No timing is asserted (interrupt latency is measured by benchmarks/bench_limits.py, and a sweep's by
 benchmarks/bench_sweep_interrupt.py): every run here has a budget far longer than the test's guard, so
@@ -9,6 +9,7 @@ it ends within the guard only if the interrupt stops it.
 
 from __future__ import annotations
 
+import json
 import os
 import signal
 import subprocess
@@ -20,6 +21,8 @@ import psutil
 import pytest
 
 import mccd
+from mccd.cli import main
+from mccd.cli.json_output import INTERRUPTED_FORMAT
 from scenario_helpers import SCENARIOS
 
 # Sends SIGINT to itself 0.5 s into a planner run that would otherwise go on for days.
@@ -197,3 +200,104 @@ def test_ctrl_c_stops_a_parallel_benchmark_and_its_runs(to_group, tmp_path):
     process, err = _interrupt([*argv, "--out", str(tmp_path / "bench")], ready, to_group=to_group)
     assert process.returncode == 130, err
     assert err == "interrupted\n", err
+
+
+# ------------------------------------------------------------------------ --json and Ctrl-C
+
+
+_INTERRUPTED_PLAN_JSON = """
+import os, signal, sys, threading
+import mccd.cli.plan
+from mccd.cli import main
+signal.signal(signal.SIGINT, signal.default_int_handler)
+real = mccd.cli.plan.plan
+def plan(*args, **kwargs):  # Ctrl-C a second into the search
+    threading.Timer(1.0, os.kill, (os.getpid(), signal.SIGINT)).start()
+    return real(*args, **kwargs)
+mccd.cli.plan.plan = plan
+raise SystemExit(main(["plan", sys.argv[1], "--moves", "4", "--out", sys.argv[2], "--json"]))
+"""
+
+
+def test_plan_json_prints_what_was_finished_when_interrupted(tmp_path):
+    scenario = SCENARIOS / "eight_sparse_clusters_uneven.toml"
+    done = subprocess.run(
+        [sys.executable, "-c", _INTERRUPTED_PLAN_JSON, str(scenario), str(tmp_path / "plan.json")],
+        capture_output=True,
+        text=True,
+        timeout=GUARD_S,
+    )
+    assert done.returncode == 130, done.stderr
+    assert done.stderr == "interrupted\n"
+    document = json.loads(done.stdout)  # exactly one document
+    assert document["format"] == INTERRUPTED_FORMAT and document["status"] == "interrupted"
+    assert (document["command"], document["exit_code"]) == ("plan", 130)
+    assert document["scenario"]["name"] == "eight_sparse_clusters_uneven"
+    assert "plan" not in document  # the search did not finish
+    progress = document["planner_progress"]  # the search's statistics at its last report, if it made one
+    assert progress is None or progress["generated"] > 0
+    assert not (tmp_path / "plan.json").exists()
+
+
+def _interrupted_json(argv: list[str], capsys) -> dict:
+    assert main(argv) == 130
+    out, err = capsys.readouterr()
+    assert err == "interrupted\n"
+    document = json.loads(out)
+    assert (document["format"], document["status"], document["exit_code"]) == (INTERRUPTED_FORMAT, "interrupted", 130)
+    return document
+
+
+def _ctrl_c(*args, **kwargs):
+    raise KeyboardInterrupt  # what Python's SIGINT handler raises
+
+
+def test_verify_json_prints_what_was_finished_when_interrupted(tmp_path, monkeypatch, capsys):
+    import mccd.cli.verify
+    from export_helpers import planned_run
+    from scenario_helpers import tiny
+
+    run = planned_run(tmp_path / "run", tiny())
+    argv = ["verify", str(run / "scenario.toml"), "--plan", str(run / "plan.json"), "--json"]
+    monkeypatch.setattr(mccd.cli.verify, "audit", _ctrl_c)  # Ctrl-C while the simulation is audited
+    document = _interrupted_json([*argv, "--sim", str(run / "sim.npz")], capsys)
+    assert document["command"] == "verify" and document["scenario"]["name"] == "tiny"
+    assert document["plan"]["file"] == str(run / "plan.json")
+    assert document["verification"]["certified"] is True
+    assert document["simulation"]["file"] == str(run / "sim.npz")
+    assert "audit" not in document
+    monkeypatch.setattr(mccd.cli.verify, "verify_plan", _ctrl_c)  # Ctrl-C while the plan is certified
+    document = _interrupted_json(argv, capsys)
+    assert set(document) == {"format", "command", "exit_code", "status", "scenario", "plan"}
+
+
+def test_check_json_prints_an_interrupted_document_at_any_moment(monkeypatch, capsys):
+    import mccd.cli.app
+    import mccd.cli.check
+
+    argv = ["check", str(SCENARIOS / "paper_case2.toml"), "--json"]
+    monkeypatch.setattr(mccd.cli.check, "check_document", _ctrl_c)
+    assert _interrupted_json(argv, capsys)["scenario"]["name"] == "paper_case2"
+    monkeypatch.setattr(mccd.cli.app, "parser", _ctrl_c)  # before the command line is parsed
+    assert _interrupted_json(argv, capsys)["command"] == "check"
+
+
+_INTERRUPTED_START = """
+import sys
+class CtrlC:  # Ctrl-C while the command line's modules load (the first import only)
+    fired = False
+    def find_spec(self, name, path=None, target=None):
+        if name == "mccd.cli.app" and not CtrlC.fired:
+            CtrlC.fired = True
+            raise KeyboardInterrupt
+sys.meta_path.insert(0, CtrlC())
+from mccd.cli import main
+raise SystemExit(main(sys.argv[1:]))
+"""
+
+
+def test_ctrl_c_while_the_command_line_loads_exits_130_without_a_traceback():
+    argv = ["check", str(SCENARIOS / "paper_case2.toml"), "--json"]
+    done = subprocess.run([sys.executable, "-c", _INTERRUPTED_START, *argv], capture_output=True, text=True)
+    assert (done.returncode, done.stderr) == (130, "interrupted\n")
+    assert json.loads(done.stdout)["status"] == "interrupted"

@@ -31,11 +31,11 @@ from mccd.cli import (
     sweep,
     verify,
 )
-from mccd.cli.json_output import emit_error
+from mccd.cli.json_output import emit_error, emit_interrupted
 from mccd.cli.options import DefaultsFormatter
 from mccd.exit_codes import MEANING, ExitCode
 
-__all__ = ["main", "parser"]
+__all__ = ["interrupted", "main", "parser"]
 
 #: The subcommands, in the order --help lists them.
 COMMANDS = (check, plan, verify, simulate, run, report, animate, export, new, generate_followers, schema, sweep, bench)
@@ -88,23 +88,47 @@ def _print_error(exc: Exception, command: str) -> None:
         print("hint: use --force to simulate anyway", file=sys.stderr)
 
 
+def _invoked(words: Sequence[str]) -> str | None:
+    """The command named on the command line ``words`` (the first word that is not an option)."""
+    return next((word for word in words if not word.startswith("-")), None)
+
+
+def interrupted(args: argparse.Namespace | None, words: Sequence[str]) -> int:
+    """What Ctrl-C prints: one line ``interrupted`` on stderr and, with ``--json``, the interrupted
+    document (`mccd.cli.json_output.emit_interrupted`) on stdout; ``args`` is None when it came
+    before the command line was parsed. Returns the exit code (130)."""
+    print("interrupted", file=sys.stderr)
+    if getattr(args, "json", False) if args is not None else "--json" in words:
+        emit_interrupted(args, args.command if args is not None else _invoked(words))
+    return ExitCode.INTERRUPTED
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Runs the command line; returns the exit code (bad input is printed, never a traceback).
 
     With ``--json``, bad input also prints an error document on stdout (`mccd.cli.json_output`):
     stdout then always holds exactly one JSON document, and stderr the message for people.
+    Ctrl-C exits with 130, the shell's convention (128 + SIGINT), and no traceback.
     """
     words = list(sys.argv[1:] if argv is None else argv)
-    invoked = next((word for word in words if not word.startswith("-")), None)
+    invoked = _invoked(words)
+    args = None
     try:
-        args = parser(invoked).parse_args(words)
-    except SystemExit as exc:  # argparse: --help or --version (0)
-        return int(exc.code) if isinstance(exc.code, int) else ExitCode.BAD_INPUT
-    except UsageError as exc:
-        print(exc, file=sys.stderr)
-        if "--json" in words:
-            emit_error(_core.InvalidInputError(str(exc), ErrorCode.INVALID_ARGUMENT), invoked)
-        return ExitCode.BAD_INPUT
+        try:
+            args = parser(invoked).parse_args(words)
+        except SystemExit as exc:  # argparse: --help or --version (0)
+            return int(exc.code) if isinstance(exc.code, int) else ExitCode.BAD_INPUT
+        except UsageError as exc:
+            print(exc, file=sys.stderr)
+            if "--json" in words:
+                emit_error(_core.InvalidInputError(str(exc), ErrorCode.INVALID_ARGUMENT), invoked)
+            return ExitCode.BAD_INPUT
+        return _run(args)
+    except KeyboardInterrupt:
+        return interrupted(args, words)
+
+
+def _run(args: argparse.Namespace) -> int:
     # Rich falls back to 80 columns off a terminal; the margins table needs a little more.
     console = Console(file=sys.stdout, highlight=False, width=None if sys.stdout.isatty() else 120)
     handler: Callable[[argparse.Namespace, Console], int] = args.handler
@@ -121,6 +145,3 @@ def main(argv: Sequence[str] | None = None) -> int:
         if getattr(args, "json", False):
             emit_error(nested, args.command)
         return ExitCode.BAD_INPUT
-    except KeyboardInterrupt:  # Ctrl-C: the shell's convention, 128 + SIGINT, and no traceback
-        print("interrupted", file=sys.stderr)
-        return ExitCode.INTERRUPTED

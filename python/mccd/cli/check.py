@@ -6,7 +6,7 @@ import argparse
 
 from rich.console import Console
 
-from mccd.cli.json_output import CHECK_FORMAT, add_json_option, emit
+from mccd.cli.json_output import CHECK_FORMAT, add_json_option, emit, finished
 from mccd.cli.options import Subparsers, command
 from mccd.cli.printing import print_summary
 from mccd.exit_codes import ExitCode
@@ -24,6 +24,7 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
 
 def _check(args: argparse.Namespace, console: Console) -> int:
     scenario = load_scenario(args.scenario)
+    finished(args, "scenario", lambda: scenario_record(scenario))
     if args.json:
         emit(check_document(scenario))
     else:

@@ -5,12 +5,13 @@ from __future__ import annotations
 import argparse
 import math
 import sys
+from collections.abc import Callable
 
 from rich.console import Console
 
 from mccd import _core
 from mccd.atomic_write import refuse_to_overwrite_inputs
-from mccd.cli.json_output import PLAN_RESULT_FORMAT, add_json_option, emit
+from mccd.cli.json_output import PLAN_RESULT_FORMAT, add_json_option, emit, finished
 from mccd.cli.options import (
     Subparsers,
     add_planner_options,
@@ -21,7 +22,7 @@ from mccd.cli.options import (
     positive_int,
 )
 from mccd.cli.printing import plan_line
-from mccd.cli.progress import add_progress_option, plan_progress, progress_wanted
+from mccd.cli.progress import PlanDisplay, add_progress_option, plan_progress, progress_wanted
 from mccd.exit_codes import ExitCode, for_plan_status
 from mccd.plan_io import Plan, write_plan
 from mccd.planning import OMPL_PREFIX, plan, plan_result_to_plan
@@ -82,10 +83,12 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
 def _plan(args: argparse.Namespace, console: Console) -> int:
     refuse_to_overwrite_inputs([args.out], [args.scenario])
     scenario = load_scenario(args.scenario)
+    finished(args, "scenario", lambda: scenario_record(scenario))
     moves = scenario.spec.planner.moves if args.moves is None else args.moves
     is_ompl = args.planner.startswith(OMPL_PREFIX)
     seed = (_core.OmplSettings().seed if args.seed is None else args.seed) if is_ompl else None
-    with plan_progress(progress_wanted(args), f"planning {scenario.name} ({args.planner})") as progress:
+    with plan_progress(progress_wanted(args), f"planning {scenario.name} ({args.planner})") as display:
+        progress = _recording(args, display) if args.json else display
         result = plan(
             scenario,
             planner=args.planner,
@@ -106,6 +109,12 @@ def _plan(args: argparse.Namespace, console: Console) -> int:
     # A limit that leaves the best plan found so far is not a failure: the plan is certified, and
     # its status and gap say how far from optimal it may be.
     code = ExitCode.OK if result.has_plan else for_plan_status(result.status)
+    # The search is done; an interrupted document has no file (none was written).
+    finished(
+        args,
+        "plan",
+        lambda: plan_record(result, planner=args.planner, moves=moves, cost_kind=args.cost, file=None, seed=seed),
+    )
     plan_file = None
     if result.has_plan:
         plan_file = plan_result_to_plan(
@@ -133,6 +142,20 @@ def _plan(args: argparse.Namespace, console: Console) -> int:
         return code
     _print_result(result, plan_file, args, seed, console)
     return code
+
+
+def _recording(args: argparse.Namespace, display: PlanDisplay | None) -> Callable[[_core.PlanStats], None]:
+    """A planner progress callback that keeps the latest statistics as the ``planner_progress``
+    of an interrupted --json document (and feeds ``display``, if any)."""
+    latest: list[dict[str, int | float]] = []
+
+    def record(stats: _core.PlanStats) -> None:
+        latest[:] = [stats.as_dict()]
+        if display is not None:
+            display(stats)
+
+    finished(args, "planner_progress", lambda: latest[0] if latest else None)
+    return record
 
 
 def _print_result(

@@ -11,7 +11,7 @@ from rich.console import Console
 from mccd import _core
 from mccd._core import CheckMode, ErrorCode
 from mccd.audit import audit
-from mccd.cli.json_output import VERIFY_FORMAT, add_json_option, emit
+from mccd.cli.json_output import VERIFY_FORMAT, add_json_option, emit, finished
 from mccd.cli.options import Subparsers, command
 from mccd.cli.printing import print_audit, print_verification
 from mccd.exit_codes import ExitCode
@@ -65,15 +65,24 @@ def _load_sim_for(scenario: Scenario, plan: Plan, path: str, warnings: list[str]
     return sim
 
 
+def _plan_part(path: str, plan: Plan) -> dict[str, object]:
+    """The ``plan`` of the verify document: the file and what identifies the plan."""
+    return {"file": path, "scenario": plan.scenario, "planner": plan.planner, "hash": plan_hash(plan)}
+
+
 def _verify(args: argparse.Namespace, console: Console) -> int:
     # With a simulation, a scenario whose gains fail Theorem 3 can still be audited (mccd simulate --force).
     scenario = load_scenario(args.scenario, allow_unstable=args.sim is not None)
+    finished(args, "scenario", lambda: scenario_record(scenario))
     plan = read_plan(args.plan)
+    finished(args, "plan", lambda: _plan_part(args.plan, plan))
     result = verify_plan(scenario, plan, mode=args.mode)
+    finished(args, "verification", result.to_dict)
     warnings: list[str] = []
     sim = None
     if args.sim is not None:
         sim = _load_sim_for(scenario, plan, args.sim, warnings)
+        finished(args, "simulation", lambda: simulation_record(sim, args.sim))
         for c in scenario.clusters:
             if not c.stability.stable:
                 _warn(warnings, f"cluster '{c.name}': the gains fail Theorem 3")
@@ -93,12 +102,7 @@ def _verify(args: argparse.Namespace, console: Console) -> int:
                 "certified": valid and args.mode == CheckMode.CERTIFIED,
                 "note": PAPER_MODE_NOTE if args.mode == CheckMode.PAPER else None,
                 "scenario": scenario_record(scenario),
-                "plan": {
-                    "file": args.plan,
-                    "scenario": plan.scenario,
-                    "planner": plan.planner,
-                    "hash": plan_hash(plan),
-                },
+                "plan": _plan_part(args.plan, plan),
                 "verification": result.to_dict(),
                 "simulation": simulation_record(sim, args.sim) if sim is not None else None,
                 "audit": audited.to_dict() if audited is not None else None,
