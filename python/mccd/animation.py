@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from mccd._core import ErrorCode, InvalidInputError, NotAvailableError
-from mccd.atomic_write import atomic_binary, atomic_path, refuse_to_overwrite_inputs
+from mccd.atomic_write import atomic_binary, atomic_path, refuse_to_overwrite_inputs, refuse_unwritable
 from mccd.audit import CHECK_KINDS, AuditCheckKind
 from mccd.flight_frames import FlightFrames, flight_frames
 from mccd.progress import Progress, progress_steps
@@ -162,6 +162,7 @@ def write_animation(
         )
     inputs = [run.directory / name for name in (SCENARIO_FILE, PLAN_FILE, SIM_FILE, SUMMARY_FILE)]
     refuse_to_overwrite_inputs([target], inputs, field="path")
+    refuse_unwritable([target], field="path")
     if suffix == ".mp4":
         ffmpeg_exe()  # before any work
 

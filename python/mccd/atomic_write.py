@@ -21,7 +21,15 @@ from typing import BinaryIO, TextIO
 
 from mccd import _core
 
-__all__ = ["atomic_binary", "atomic_path", "atomic_text", "refuse_to_overwrite_inputs", "write_bytes", "write_text"]
+__all__ = [
+    "atomic_binary",
+    "atomic_path",
+    "atomic_text",
+    "refuse_to_overwrite_inputs",
+    "refuse_unwritable",
+    "write_bytes",
+    "write_text",
+]
 
 
 def refuse_to_overwrite_inputs(
@@ -49,6 +57,49 @@ def refuse_to_overwrite_inputs(
                     _core.ErrorCode.OUTPUT_IS_INPUT,
                     field=field,
                 )
+
+
+def refuse_unwritable(
+    outputs: Iterable[str | Path],
+    *,
+    given: str | Path | None = None,
+    makes_directories: bool = False,
+    field: str = "out",
+) -> None:
+    """Raises InvalidInputError (code io) when an output could not be written: its directory is
+    missing (unless the writer ``makes_directories``; then the nearest directory above that
+    exists must take new files), is not a directory, or does not take new files (read-only,
+    permissions: tried by making a temporary file there, as the atomic writers do). The message
+    names ``given``, the path the user gave (default: the output itself). Commands call it with
+    `refuse_to_overwrite_inputs`, before any work, so an output that cannot be written never costs
+    a plan; the writers' own errors also name the output, not their temporary file (`_replacing`)."""
+    tried: set[Path] = set()
+    for out in map(Path, outputs):
+        shown = out if given is None else Path(given)
+        if out.is_dir():
+            raise _core.InvalidInputError(
+                f"{shown}: cannot write {out}: it is a directory", _core.ErrorCode.IO, field=field
+            )
+        directory = out.parent
+        while makes_directories and not directory.exists() and not directory.is_symlink():
+            directory = directory.parent  # the first directory the writer will not have to make
+        if directory in tried:
+            continue
+        tried.add(directory)
+        reason = None
+        if not directory.exists():
+            reason = f"the directory {directory} does not exist"
+        elif not directory.is_dir():
+            reason = f"{directory} is not a directory"
+        else:
+            try:
+                fd, probe = tempfile.mkstemp(dir=directory, prefix=".mccd-write-check.", suffix=".tmp")
+                os.close(fd)
+                os.unlink(probe)
+            except OSError as exc:
+                reason = f"cannot make a file in {directory}: {exc.strerror or exc}"
+        if reason is not None:
+            raise _core.InvalidInputError(f"{shown}: cannot be written: {reason}", _core.ErrorCode.IO, field=field)
 
 
 def _status(path: Path) -> os.stat_result | None:
@@ -90,7 +141,10 @@ def _replacing(path: str | Path, suffix: str = "") -> Iterator[str]:
         file_mode = stat.S_IMODE(target.stat().st_mode)
     except FileNotFoundError:
         file_mode = _new_file_mode()
-    fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=f".tmp{suffix}")
+    try:
+        fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=f".tmp{suffix}")
+    except OSError as exc:  # name the file the caller asked for, not a temporary one it never saw
+        raise OSError(exc.errno, exc.strerror, str(path)) from None
     os.close(fd)
     try:
         yield tmp

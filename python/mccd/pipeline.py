@@ -20,7 +20,7 @@ from typing import Any
 
 from mccd import _core
 from mccd._core import ErrorCode, InvalidInputError
-from mccd.atomic_write import refuse_to_overwrite_inputs, write_text
+from mccd.atomic_write import refuse_to_overwrite_inputs, refuse_unwritable, write_text
 from mccd.audit import AuditResult, audit
 from mccd.exit_codes import ExitCode
 from mccd.plan_io import Plan, write_plan
@@ -170,6 +170,7 @@ def run_pipeline(
     out = Path(out_dir)
     outputs = [out / SCENARIO_FILE, *(out / f for f in (PLAN_FILE, SIM_FILE, SUMMARY_FILE)), *rendered_files(out)]
     refuse_to_overwrite_inputs(outputs, [source])
+    refuse_unwritable(outputs, given=out, makes_directories=True)
     if not force:
         _refuse_foreign_files(out, outputs)
     out.mkdir(parents=True, exist_ok=True)

@@ -10,7 +10,7 @@ from __future__ import annotations
 import time
 from pathlib import Path
 
-from mccd.atomic_write import refuse_to_overwrite_inputs, write_text
+from mccd.atomic_write import refuse_to_overwrite_inputs, refuse_unwritable, write_text
 from mccd.progress import Progress
 from mccd.run_dir import (
     ANIMATION_FILE,
@@ -83,4 +83,6 @@ def rerender(run: Run, *, animation: bool = True, progress: Progress = True) -> 
         [directory / name for name in (SCENARIO_FILE, PLAN_FILE, SIM_FILE, SUMMARY_FILE)],
         field="directory",
     )
+    figure = directory / FIGURES_DIR / f"{FIGURE_NAMES[0]}.png"  # the figures' directory, made if missing
+    refuse_unwritable([*rendered_files(directory), figure], given=directory, makes_directories=True, field="directory")
     return render_run(run, animation=animation, progress=progress)

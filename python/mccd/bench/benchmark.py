@@ -31,6 +31,7 @@ from typing import Any
 
 from mccd import _core
 from mccd._core import ErrorCode
+from mccd.atomic_write import refuse_unwritable
 from mccd.bench.arena_log import ArenaExperiment, write_arena_log
 from mccd.bench.budgets import DEFAULT_BUDGETS, DEFAULT_SEEDS, validate_budgets
 from mccd.bench.dispatch import execute_runs
@@ -146,6 +147,7 @@ def run_benchmark(
     budget_list = validate_budgets(budgets)
     _validate_counts(seeds, jobs)
     out = Path(out)
+    refuse_unwritable([out / "summary.csv"], given=out, makes_directories=True)  # before any run
     out.mkdir(parents=True, exist_ok=True)
     settings = {
         "scenarios": stems,

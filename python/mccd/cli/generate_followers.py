@@ -15,7 +15,7 @@ from rich.console import Console
 
 from mccd import _core
 from mccd._core import ErrorCode
-from mccd.atomic_write import write_text
+from mccd.atomic_write import refuse_unwritable, write_text
 from mccd.cli.options import Subparsers, command, non_negative_int
 from mccd.cli.printing import print_summary
 from mccd.exit_codes import ExitCode
@@ -50,6 +50,8 @@ def _follower_count(text: str) -> int:
 
 def _generate(args: argparse.Namespace, console: Console) -> int:
     source = scenario_source(args.scenario)
+    if args.scenario != STDIN:  # it is rewritten in place
+        refuse_unwritable([args.scenario], field="scenario")
     data = read_scenario_data(args.scenario)
     spec = validate_spec(data, source)
     names = [c.name for c in spec.cluster]

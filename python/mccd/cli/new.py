@@ -17,7 +17,7 @@ from rich.console import Console
 
 from mccd import _core
 from mccd._core import ErrorCode
-from mccd.atomic_write import write_text
+from mccd.atomic_write import refuse_unwritable, write_text
 from mccd.cli.options import Subparsers, command
 from mccd.cli.printing import print_summary
 from mccd.exit_codes import ExitCode
@@ -144,6 +144,8 @@ def _new(args: argparse.Namespace, console: Console) -> int:
             ErrorCode.INVALID_ARGUMENT,
             field="out",
         )
+    if out is not None:
+        refuse_unwritable([out])
     names = GeneratorParams.model_fields
     fields = {name: getattr(args, name) for name in names if getattr(args, name, None) is not None}
     text = scenario_toml(generate_scenario(**fields))

@@ -10,7 +10,7 @@ from collections.abc import Callable
 from rich.console import Console
 
 from mccd import _core
-from mccd.atomic_write import refuse_to_overwrite_inputs
+from mccd.atomic_write import refuse_to_overwrite_inputs, refuse_unwritable
 from mccd.cli.json_output import PLAN_RESULT_FORMAT, add_json_option, emit, finished
 from mccd.cli.options import (
     Subparsers,
@@ -82,6 +82,7 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
 
 def _plan(args: argparse.Namespace, console: Console) -> int:
     refuse_to_overwrite_inputs([args.out], [args.scenario])
+    refuse_unwritable([args.out])
     scenario = load_scenario(args.scenario)
     finished(args, "scenario", lambda: scenario_record(scenario))
     moves = scenario.spec.planner.moves if args.moves is None else args.moves

@@ -7,7 +7,7 @@ import sys
 
 from rich.console import Console
 
-from mccd.atomic_write import refuse_to_overwrite_inputs
+from mccd.atomic_write import refuse_to_overwrite_inputs, refuse_unwritable
 from mccd.cli.options import Subparsers, add_sim_options, add_timing_options, command
 from mccd.cli.printing import sim_line, timing_line
 from mccd.cli.progress import add_progress_option, progress_wanted
@@ -33,6 +33,7 @@ def register(sub: Subparsers, *, invoked: str | None) -> None:
 
 def _simulate(args: argparse.Namespace, console: Console) -> int:
     refuse_to_overwrite_inputs([args.out], [args.scenario, args.plan])
+    refuse_unwritable([args.out])
     scenario = load_scenario(args.scenario, allow_unstable=True)  # the simulation refuses unstable clusters
     plan = read_plan(args.plan)
     if plan.scenario and plan.scenario != scenario.name:

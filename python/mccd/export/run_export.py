@@ -10,7 +10,7 @@ from typing import Any, Unpack
 
 from mccd import _core
 from mccd._core import ErrorCode, InvalidInputError
-from mccd.atomic_write import refuse_to_overwrite_inputs, write_text
+from mccd.atomic_write import refuse_to_overwrite_inputs, refuse_unwritable, write_text
 from mccd.export import crazyflie, csv_table, qgc, ros2
 from mccd.export.result import Built, ExportOptions, ExportResult, FormatSpec
 from mccd.export.trajectory import Flight
@@ -32,7 +32,8 @@ def export_run(run: Run | str | Path, fmt: str, out_dir: str | Path, **options: 
 
     Nothing is written unless the whole export can be made: options are checked, limits enforced
     (a Crazyflie UAV past 31 pieces raises InvalidInputError with code ``export-limit``) and no
-    file of the run directory is overwritten (code ``output-is-input``). Every file is then written
+    file of the run directory is overwritten (code ``output-is-input``); an ``out_dir`` that
+    cannot be written is refused before any work (code ``io``). Every file is then written
     atomically, read back and compared with what it should hold (NumericalError past a tolerance,
     after removing the export's files), and ``manifest.json`` lists the files, source, tolerances
     and measurements (one entry per format, so several formats can share a directory).
@@ -51,13 +52,14 @@ def export_run(run: Run | str | Path, fmt: str, out_dir: str | Path, **options: 
                 ErrorCode.UNKNOWN_NAME,
                 field=name,
             )
+    out = Path(out_dir)
+    if out.exists() and not out.is_dir():
+        raise InvalidInputError(f"{out} is not a directory", ErrorCode.INVALID_ARGUMENT, field="out")
+    refuse_unwritable([out / MANIFEST_FILE], given=out, makes_directories=True)
     flight = Flight.from_run(run)
     built = spec.build(flight, options)
     _run_notes(run, flight, built)
 
-    out = Path(out_dir)
-    if out.exists() and not out.is_dir():
-        raise InvalidInputError(f"{out} is not a directory", ErrorCode.INVALID_ARGUMENT, field="out")
     inputs = [run.directory / name for name in (SCENARIO_FILE, PLAN_FILE, SIM_FILE, SUMMARY_FILE)]
     refuse_to_overwrite_inputs([out / name for name in (*built.files, MANIFEST_FILE)], inputs, field="out")
     out.mkdir(parents=True, exist_ok=True)

@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 from mccd._core import ErrorCode, InvalidInputError
-from mccd.atomic_write import refuse_to_overwrite_inputs, write_text
+from mccd.atomic_write import refuse_to_overwrite_inputs, refuse_unwritable, write_text
 from mccd.progress import progress_bar
 from mccd.sweep.cluster import dask_client
 from mccd.sweep.points import SweepBase, SweepPoint, build_points, check_points
@@ -112,6 +112,7 @@ def run_sweep(
         raise InvalidInputError(
             f"workers must be an integer >= 1, got {workers!r}", ErrorCode.OUT_OF_RANGE, field="workers"
         )
+    refuse_unwritable([Path(out) / MANIFEST], given=out, makes_directories=True)  # before the points are made
     path = Path(sweep)
     spec = load_sweep(path)
     base = SweepBase.of(spec, path)
