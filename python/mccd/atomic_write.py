@@ -36,7 +36,8 @@ def refuse_to_overwrite_inputs(
     outputs: Iterable[str | Path], inputs: Iterable[str | Path | None], *, field: str = "out"
 ) -> None:
     """Raises InvalidInputError (code output-is-input) when an output would replace one of the
-    inputs: the same file by any name (a symbolic or hard link counts). An input ``"-"`` is
+    inputs: the same file by any name (a symbolic or hard link counts), or an output directory is
+    an input directory (a run directory exported into). An input ``"-"`` is
     standard input: the file it is redirected from, if any, counts. Commands call it before they
     do any work, so a mistyped --out never costs a plan nor destroys a scenario."""
     sources: list[tuple[str, os.stat_result]] = []
@@ -52,8 +53,9 @@ def refuse_to_overwrite_inputs(
             continue  # a new file is nobody's input
         for name, source in sources:
             if os.path.samestat(status, source):
+                action = "write into it" if stat.S_ISDIR(status.st_mode) else "overwrite it"
                 raise _core.InvalidInputError(
-                    f"{out} is an input of this command ({name}); refusing to overwrite it",
+                    f"{out} is an input of this command ({name}); refusing to {action}",
                     _core.ErrorCode.OUTPUT_IS_INPUT,
                     field=field,
                 )

@@ -1,14 +1,18 @@
-"""An output that cannot be written is refused before any work, by the path the user gave (issue 26)."""
+"""An output that cannot be written is refused before any work, by the path the user gave (issue 26),
+and an export into the run directory itself is refused like every output that is an input."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 
+import mccd
 from export_helpers import planned_run
 from mccd.atomic_write import write_text
 from mccd.cli import main
+from mccd.export.run_export import export_run
 from scenario_helpers import SCENARIOS, tiny, write
 
 
@@ -170,3 +174,24 @@ def test_a_writer_that_fails_names_its_target_not_a_temporary_file(tmp_path):
     with pytest.raises(FileNotFoundError) as info:
         write_text(target, "{}")
     assert str(target) in str(info.value) and ".tmp" not in str(info.value)
+
+
+# ------------------------------------------------------------------------ export into the run
+
+
+@pytest.mark.parametrize("name", ["same", "link", "dot"])
+def test_an_export_into_the_run_directory_itself_is_refused(name, tmp_path, capsys):
+    run = planned_run(tmp_path / "run", tiny())
+    before = sorted(p.name for p in run.iterdir())
+    out = {"same": run, "link": tmp_path / "alias", "dot": run / "."}[name]
+    if name == "link":
+        os.symlink(run, out)
+    code = main(["export", str(run), "--format", "csv", "--out", str(out)])
+    err = capsys.readouterr().err
+    assert code == 2, err
+    assert f"{out} is an input of this command ({run}); refusing to write into it" in err
+    assert sorted(p.name for p in run.iterdir()) == before  # still a run directory, and only one
+    assert main(["run", str(write(tmp_path, tiny())), "--out", str(run), "--no-report"]) == 0  # it reruns
+    with pytest.raises(mccd.InvalidInputError, match="is an input of this command") as info:
+        export_run(run, "csv", out)
+    assert info.value.code == mccd.ErrorCode.OUTPUT_IS_INPUT

@@ -32,11 +32,12 @@ def export_run(run: Run | str | Path, fmt: str, out_dir: str | Path, **options: 
 
     Nothing is written unless the whole export can be made: options are checked, limits enforced
     (a Crazyflie UAV past 31 pieces raises InvalidInputError with code ``export-limit``) and no
-    file of the run directory is overwritten (code ``output-is-input``); an ``out_dir`` that
-    cannot be written is refused before any work (code ``io``). Every file is then written
-    atomically, read back and compared with what it should hold (NumericalError past a tolerance,
-    after removing the export's files), and ``manifest.json`` lists the files, source, tolerances
-    and measurements (one entry per format, so several formats can share a directory).
+    file of the run directory is overwritten nor is ``out_dir`` the run directory (code
+    ``output-is-input``); an ``out_dir`` that cannot be written is refused before any work (code
+    ``io``). Every file is then written atomically, read back and compared with what it should
+    hold (NumericalError past a tolerance, after removing the export's files), and
+    ``manifest.json`` lists the files, source, tolerances and measurements (one entry per format,
+    so several formats can share a directory).
     """
     if not isinstance(run, Run):
         run = load_run(run)
@@ -55,6 +56,9 @@ def export_run(run: Run | str | Path, fmt: str, out_dir: str | Path, **options: 
     out = Path(out_dir)
     if out.exists() and not out.is_dir():
         raise InvalidInputError(f"{out} is not a directory", ErrorCode.INVALID_ARGUMENT, field="out")
+    # The run directory is an input too: exported into, it would hold files of no run (and mccd
+    # run would refuse to run into it again).
+    refuse_to_overwrite_inputs([out], [run.directory], field="out")
     refuse_unwritable([out / MANIFEST_FILE], given=out, makes_directories=True)
     flight = Flight.from_run(run)
     built = spec.build(flight, options)
