@@ -14,6 +14,7 @@ import os
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -140,6 +141,31 @@ def _interrupt(argv: list[str], ready, *, to_group: bool) -> tuple[subprocess.Po
         if process.poll() is None:
             process.kill()
             process.communicate()
+
+
+def test_a_ctrl_c_while_the_cluster_starts_is_raised_once_it_has_started():
+    """The main thread blocks SIGINT while the cluster starts, but the kernel may hand the signal to
+    another thread (numpy's BLAS threads take signals): it must still wait for the block's end."""
+    from mccd.sweep.cluster import interrupts_deferred
+
+    previous = signal.signal(signal.SIGINT, signal.default_int_handler)  # as in a terminal
+    release = threading.Event()
+    other = threading.Thread(target=release.wait)  # started before the block: takes SIGINT
+    other.start()
+    finished = False
+    try:
+        with pytest.raises(KeyboardInterrupt):
+            with interrupts_deferred():
+                assert other.ident is not None
+                signal.pthread_kill(other.ident, signal.SIGINT)
+                time.sleep(0.3)  # where Python would raise it, if the block did not defer it
+                finished = True
+        assert finished
+        assert signal.getsignal(signal.SIGINT) is signal.default_int_handler  # restored
+    finally:
+        release.set()
+        other.join()
+        signal.signal(signal.SIGINT, previous)
 
 
 def _slow_sweep(tmp_path: Path) -> Path:

@@ -24,6 +24,7 @@ import logging
 import multiprocessing.resource_tracker
 import os
 import signal
+import threading
 from collections.abc import Iterator
 from contextlib import contextmanager, nullcontext
 from typing import Any
@@ -38,21 +39,36 @@ def local_workers() -> int:
 
 @contextmanager
 def interrupts_deferred() -> Iterator[None]:
-    """Blocks SIGINT in the calling thread while the block runs; a Ctrl-C that came meanwhile
-    raises KeyboardInterrupt as the block ends. Threads started in the block, and the processes
-    they start, keep SIGINT blocked (a thread inherits its creator's signal mask, a process its
-    forking thread's, across exec too)."""
+    """A Ctrl-C while the block runs raises KeyboardInterrupt only as the block ends (unless the
+    block raised). Threads started in the block, and the processes they start, keep SIGINT blocked
+    (a thread inherits its creator's signal mask, a process its forking thread's, across exec too).
+
+    Blocking SIGINT in this thread is not enough to defer it: the kernel then hands it to another
+    thread (numpy's BLAS threads take signals), and Python raises KeyboardInterrupt here all the
+    same. So the main thread's handler only notes it, meanwhile."""
     if not hasattr(signal, "pthread_sigmask"):  # not POSIX: nothing to block
         yield
         return
     # multiprocessing unblocks SIGINT in the thread that first starts its resource tracker: start
     # it now, so that no thread of the cluster does.
     multiprocessing.resource_tracker.ensure_running()
-    previous = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
+    caught: list[int] = []
+    handler = None
+    if threading.current_thread() is threading.main_thread():  # only its handlers run
+        handler = signal.getsignal(signal.SIGINT)
+        if handler is signal.default_int_handler:  # not when SIGINT is ignored, or someone else's
+            signal.signal(signal.SIGINT, lambda signum, frame: caught.append(signum))
+        else:
+            handler = None
+    mask = signal.pthread_sigmask(signal.SIG_BLOCK, {signal.SIGINT})
     try:
         yield
     finally:
-        signal.pthread_sigmask(signal.SIG_SETMASK, previous)
+        signal.pthread_sigmask(signal.SIG_SETMASK, mask)  # a SIGINT pending here is handled at once
+        if handler is not None:
+            signal.signal(signal.SIGINT, handler)
+    if caught:
+        raise KeyboardInterrupt
 
 
 @contextmanager
