@@ -322,6 +322,26 @@ raise SystemExit(main(sys.argv[1:]))
 """
 
 
+_CTRL_C_IN_EXEC = """
+import sys
+import mccd.cli.check
+def check_document(scenario):  # Ctrl-C inside code run by exec of a string, as dataclasses make methods
+    exec("raise KeyboardInterrupt", {})
+mccd.cli.check.check_document = check_document
+from mccd.cli import main
+raise SystemExit(main(sys.argv[1:]))
+"""
+
+
+def test_python_m_mccd_exits_130_after_a_ctrl_c_in_exec_code(tmp_path):
+    """Under `python -m`, CPython would end the process by SIGINT (-2) instead of the exit code."""
+    (tmp_path / "ctrl_c_in_exec.py").write_text(_CTRL_C_IN_EXEC)
+    env = {**os.environ, "PYTHONPATH": os.pathsep.join([str(tmp_path), *sys.path])}
+    argv = ["check", str(SCENARIOS / "paper_case2.toml"), "--json"]
+    done = subprocess.run([sys.executable, "-m", "ctrl_c_in_exec", *argv], capture_output=True, text=True, env=env)
+    assert (done.returncode, done.stderr) == (130, "interrupted\n")
+
+
 def test_ctrl_c_while_the_command_line_loads_exits_130_without_a_traceback():
     argv = ["check", str(SCENARIOS / "paper_case2.toml"), "--json"]
     done = subprocess.run([sys.executable, "-c", _INTERRUPTED_START, *argv], capture_output=True, text=True)

@@ -100,6 +100,10 @@ def interrupted(args: argparse.Namespace | None, words: Sequence[str]) -> int:
     print("interrupted", file=sys.stderr)
     if getattr(args, "json", False) if args is not None else "--json" in words:
         emit_interrupted(args, args.command if args is not None else _invoked(words))
+    # CPython notes "an unhandled KeyboardInterrupt" when one ends code run by exec of a string (a
+    # dataclass's generated methods, say), caught or not, and under `python -m mccd` the process
+    # then kills itself with SIGINT at exit instead of returning 130. The next string exec clears it.
+    exec("", {})
     return ExitCode.INTERRUPTED
 
 
