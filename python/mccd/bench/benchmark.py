@@ -31,6 +31,7 @@ from typing import Any
 
 from mccd import _core
 from mccd._core import ErrorCode
+from mccd.atomic_write import refuse_unwritable
 from mccd.bench.arena_log import ArenaExperiment, write_arena_log
 from mccd.bench.budgets import DEFAULT_BUDGETS, DEFAULT_SEEDS, validate_budgets
 from mccd.bench.dispatch import execute_runs
@@ -138,13 +139,15 @@ def run_benchmark(
     ``planners``: benchmark names ("astar-8", "astar-4", "ompl-<name>"), "astar" for both A* move
     modes, or None / "all" for every planner of this build. Raises ``InvalidInputError`` for bad
     input (naming the value) and ``NotAvailableError`` for an OMPL planner this build lacks; a
-    planner that fails to solve is a row of the results, never an exception.
+    planner that fails to solve is a row of the results, never an exception. ``progress``: a bar
+    of the runs on stderr, only on a terminal (`mccd.progress.bars_drawn`).
     """
     stems, clusters = _scenarios(scenarios)
     names = resolve_planners(planners)
     budget_list = validate_budgets(budgets)
     _validate_counts(seeds, jobs)
     out = Path(out)
+    refuse_unwritable([out / "summary.csv"], given=out, makes_directories=True)  # before any run
     out.mkdir(parents=True, exist_ok=True)
     settings = {
         "scenarios": stems,

@@ -28,12 +28,14 @@ import time
 import uuid
 from collections import deque
 from collections.abc import Callable
+from contextlib import closing
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from mccd._core import ErrorCode, InvalidInputError
-from mccd.atomic_write import refuse_to_overwrite_inputs, write_text
+from mccd.atomic_write import refuse_to_overwrite_inputs, refuse_unwritable, write_text
+from mccd.progress import progress_bar
 from mccd.sweep.cluster import dask_client
 from mccd.sweep.points import SweepBase, SweepPoint, build_points, check_points
 from mccd.sweep.results import stored_rows, write_rows, write_tables
@@ -100,7 +102,8 @@ def run_sweep(
     """Runs every point of the sweep file ``sweep`` not yet stored in ``out``; returns the outcome.
 
     ``scheduler``: the address of a running Dask scheduler (``tcp://host:8786``); None starts a
-    local cluster of ``workers`` single-threaded processes (default `local_workers`). Raises the
+    local cluster of ``workers`` single-threaded processes (default `local_workers`). ``progress``:
+    a bar of the points on stderr, only on a terminal (`mccd.progress.bars_drawn`). Raises the
     sweep file's SweepError (every problem listed) before anything runs, and InvalidInputError for
     a bad ``workers``, ``out``, or a scheduler without workers.
     """
@@ -109,6 +112,7 @@ def run_sweep(
         raise InvalidInputError(
             f"workers must be an integer >= 1, got {workers!r}", ErrorCode.OUT_OF_RANGE, field="workers"
         )
+    refuse_unwritable([Path(out) / MANIFEST], given=out, makes_directories=True)  # before the points are made
     path = Path(sweep)
     spec = load_sweep(path)
     base = SweepBase.of(spec, path)
@@ -156,16 +160,19 @@ def run_sweep(
             executing = tables_at = time.perf_counter()
             failed = sum(1 for r in rows.values() if r.get("status") != OK)
             batches = _execute(client, tasks, progress, initial=len(rows), total=len(points), failed=failed)
-            for batch in batches:
-                write_rows(out, [r for r in batch if not r.pop(TRANSIENT, False)])
-                for row in batch:
-                    rows[row["point_id"]] = row
-                    outcome.ran += 1
-                    if on_row is not None:
-                        on_row(row)
-                if time.perf_counter() - tables_at > TABLE_INTERVAL_S:
-                    write_tables(out, list(rows.values()), axes)
-                    tables_at = time.perf_counter()
+            # closing: an interrupt between two batches ends the generator (and its tasks) here,
+            # while the client is still open, not when it is collected.
+            with closing(batches):
+                for batch in batches:
+                    write_rows(out, [r for r in batch if not r.pop(TRANSIENT, False)])
+                    for row in batch:
+                        rows[row["point_id"]] = row
+                        outcome.ran += 1
+                        if on_row is not None:
+                            on_row(row)
+                    if time.perf_counter() - tables_at > TABLE_INTERVAL_S:
+                        write_tables(out, list(rows.values()), axes)
+                        tables_at = time.perf_counter()
             outcome.timings["execute_s"] = time.perf_counter() - executing
     outcome.rows = [rows[p.point_id] for p in points]
     write_tables(out, outcome.rows, axes)
@@ -223,7 +230,6 @@ def _execute(client: Any, tasks: list[PointTask], progress: bool, *, initial: in
     """Yields each finished task's rows (a crashed or unrunnable point's too)."""
     from distributed import as_completed
     from distributed.scheduler import KilledWorker
-    from tqdm import tqdm
 
     queue = deque(tasks)
     in_flight: dict[str, tuple[Any, list[PointTask], int]] = {}  # task key -> (future, batch, attempt)
@@ -250,7 +256,7 @@ def _execute(client: Any, tasks: list[PointTask], progress: bool, *, initial: in
             submit([queue.popleft() for _ in range(n)], 0)
 
     refill()
-    with tqdm(total=total, initial=initial, disable=not progress, unit="point", dynamic_ncols=True) as bar:
+    with progress_bar(progress, total=total, initial=initial, unit="point", dynamic_ncols=True) as bar:
         try:
             for future in pending:
                 _, batch, attempt = in_flight.pop(future.key)
