@@ -15,29 +15,17 @@ from mccd.cli import plan as plan_command
 from mccd.cli.progress import PlanDisplay, plan_progress, progress_wanted
 from mccd.scenario import MAX_FOLLOWERS
 from scenario_helpers import SCENARIOS, tiny, write
+from tty_helpers import Terminal
 
 CASE2 = SCENARIOS / "paper_case2.toml"
-
-
-class _Terminal:
-    """A stream that says it is a terminal."""
-
-    def __init__(self, stream):
-        self._stream = stream
-
-    def isatty(self) -> bool:
-        return True
-
-    def __getattr__(self, name):
-        return getattr(self._stream, name)
 
 
 def test_progress_only_on_a_terminal(monkeypatch):
     args = argparse.Namespace(no_progress=False)
     assert progress_wanted(args) is False  # pytest's captured streams are not terminals
-    monkeypatch.setattr(sys, "stdout", _Terminal(sys.stdout))
+    monkeypatch.setattr(sys, "stdout", Terminal(sys.stdout))
     assert progress_wanted(args) is False  # stderr, where it is drawn, is not one either
-    monkeypatch.setattr(sys, "stderr", _Terminal(sys.stderr))
+    monkeypatch.setattr(sys, "stderr", Terminal(sys.stderr))
     assert progress_wanted(args) is True
     assert progress_wanted(argparse.Namespace(no_progress=True)) is False
 

@@ -20,21 +20,9 @@ import mccd.progress
 from export_helpers import planned_run
 from mccd.progress import bars_drawn, progress_bar, progress_steps
 from scenario_helpers import SCENARIOS, tiny
+from tty_helpers import Terminal
 
 PACKAGE = Path(mccd.progress.__file__).parent
-
-
-class _Terminal:
-    """A stream that says it is a terminal."""
-
-    def __init__(self, stream):
-        self._stream = stream
-
-    def isatty(self) -> bool:
-        return True
-
-    def __getattr__(self, name):
-        return getattr(self._stream, name)
 
 
 def test_every_bar_of_the_package_is_made_by_progress_bar():
@@ -51,9 +39,9 @@ def test_every_bar_of_the_package_is_made_by_progress_bar():
 @pytest.mark.parametrize(("stdout_tty", "stderr_tty"), [(False, False), (True, False), (False, True), (True, True)])
 def test_a_bar_is_drawn_only_when_stdout_and_stderr_are_terminals(stdout_tty, stderr_tty, monkeypatch, capsys):
     if stdout_tty:
-        monkeypatch.setattr(sys, "stdout", _Terminal(sys.stdout))
+        monkeypatch.setattr(sys, "stdout", Terminal(sys.stdout))
     if stderr_tty:
-        monkeypatch.setattr(sys, "stderr", _Terminal(sys.stderr))
+        monkeypatch.setattr(sys, "stderr", Terminal(sys.stderr))
     drawn = stdout_tty and stderr_tty
     assert bars_drawn() is drawn
     for wanted in (True, False):

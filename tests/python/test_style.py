@@ -25,13 +25,17 @@ from scenario_helpers import SCENARIOS
 GIF_DPI = 80  # the default: leader markers large enough to have pixels of their own colour
 
 
+def _flown(tmp_path_factory, scenario: str) -> mccd.Run:
+    out = tmp_path_factory.mktemp(scenario)
+    outcome = mccd.run_pipeline(SCENARIOS / f"{scenario}.toml", out, report=False, progress=False)
+    assert outcome.status == "ok"
+    return mccd.load_run(out)
+
+
 @pytest.fixture(scope="module")
 def three(tmp_path_factory) -> mccd.Run:
     """Three clusters (about 1 s): the first three colours of the palette."""
-    out = tmp_path_factory.mktemp("three")
-    outcome = mccd.run_pipeline(SCENARIOS / "three_clusters_crossing.toml", out, report=False, progress=False)
-    assert outcome.status == "ok"
-    return mccd.load_run(out)
+    return _flown(tmp_path_factory, "three_clusters_crossing")
 
 
 def _hex(colour) -> str:
@@ -142,10 +146,7 @@ def _style(ls: str) -> str:
 @pytest.fixture(scope="module")
 def case2(tmp_path_factory) -> mccd.Run:
     """Paper case 2 (about 0.2 s without a report): the run where the clearance legend covered a curve."""
-    out = tmp_path_factory.mktemp("case2")
-    outcome = mccd.run_pipeline(SCENARIOS / "paper_case2.toml", out, report=False, progress=False)
-    assert outcome.status == "ok"
-    return mccd.load_run(out)
+    return _flown(tmp_path_factory, "paper_case2")
 
 
 def test_each_line_style_of_the_paths_figure_means_one_thing_and_the_legend_says_which(case2):
