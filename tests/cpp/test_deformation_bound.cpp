@@ -170,3 +170,31 @@ TEST_CASE("deformation: an interior double touch is decided by the exact roots")
   set_decision_stage_counting(false);
   reset_decision_stage_counts();
 }
+
+TEST_CASE("deformation: underflow never hides a violation (review of issue 26)") {
+  // Q = [[c, d], [d, c]] has sigma_min = c - d < c for any d > 0: with d = 1e-170 the products of
+  // d underflow, and fma's remainder rounded to 0 once made those doubles look exact.
+  for (const double c : {1.0, 0.5})
+    for (const double d : {1e-200, 1e-170, 1e-160}) {
+      const DeformationBound bound({Vec2(0, 0), Vec2(1, 0), Vec2(0, 1)}, c);
+      const Triangle config{Vec2(0, 0), Vec2(c, d), Vec2(d, c)};
+      const Triangle moved = translated(config, Vec2(2, 3));
+      CHECK_FALSE(bound.decide(config.data(), config.data(), true).holds);
+      CHECK_FALSE(bound.decide(config.data(), moved.data(), false).holds);
+    }
+  // An intermediate that underflows (c^2 near the smallest subnormal), then a product by 1e17: the
+  // tracked bound's floor must grow with it. sigma_min = x / 1.5 < c.
+  const double c = std::sqrt(1.4) * std::ldexp(1.0, -537), x = std::sqrt(3.1) * std::ldexp(1.0, -537);
+  const DeformationBound tiny({Vec2(0, 0), Vec2(1.5, 0), Vec2(0, 1)}, c);
+  const Triangle config{Vec2(0, 0), Vec2(x, 0), Vec2(0, 1e17)};
+  CHECK_FALSE(tiny.decide(config.data(), config.data(), true).holds);
+  // The same violation at every scale: a step whose det N is -0.0195 (scale-free) at beta = 1/4.
+  for (const int e : {0, -300, -510, -530, -540}) {
+    const double s = std::ldexp(1.0, e);
+    const Triangle ref{Vec2(0, 0), Vec2(s, 0), Vec2(0, s)};
+    const Triangle to{Vec2(0, 0), Vec2(-0.25 * s, -0.5 * s), Vec2(2 * s, -s)};
+    const DeformationBound bound(ref, 0.5);
+    CHECK_FALSE(bound.decide(ref.data(), to.data(), true).holds);
+    CHECK_FALSE(bound.decide(to.data(), ref.data(), false).holds);
+  }
+}

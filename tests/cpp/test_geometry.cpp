@@ -113,3 +113,17 @@ TEST_CASE("moving segment: a sweep through the origin between samples is caught"
   // Far away: the bounding box accepts at once.
   CHECK(moving_segment_clears_origin(Vec2(10, 10), Vec2(1, 0), Vec2(11, 10), Vec2(1, 0), 1.0).holds);
 }
+
+TEST_CASE("moving segment: a clearance whose square underflows is not waved through (review of issue 26)") {
+  // The origin projects inside the segment [(1, 0), (-1e30, 1e-140)] at distance ~1e-170 < r = 1e-163;
+  // r * r underflows to 0, which once made the bounding-box test accept any gap (0 >= 0).
+  const Vec2 a(1, 0), b(-1e30, 1e-140);
+  CHECK_FALSE(moving_segment_clears_origin_ends(a, a, b, b, 1e-163).holds);
+  // norm_at_least keeps a margin for rounding and refuses what it cannot square.
+  CHECK(norm_at_least(Vec2(3, 4), 4.999));
+  CHECK_FALSE(norm_at_least(Vec2(3, 4), 5.0));  // exactly 5: within the rounding margin, not proven
+  CHECK_FALSE(norm_at_least(Vec2(0, 0), 1e-163));
+  CHECK_FALSE(norm_at_least(Vec2(1e160, 0), 1e200));
+  CHECK(norm_at_least(Vec2(1e200, 0), 1e160));
+  CHECK_FALSE(norm_at_least(Vec2(std::nan(""), 1), 0.5));
+}

@@ -1,10 +1,12 @@
 #include "mccd/geometry/dyadic.hpp"
 
 #include <cmath>
+#include <stdexcept>
 
 namespace mccd {
 
 Dyadic::Dyadic(double x) {
+  if (!std::isfinite(x)) throw std::domain_error("Dyadic: not a finite number");
   if (x == 0) return;
   int k = 0;
   const double f = std::frexp(x, &k);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "mccd/geometry/distance.hpp"
 #include "mccd/geometry/polynomial.hpp"
 
 namespace mccd {
@@ -121,7 +122,7 @@ ClearanceCertificate moving_segment_clears_origin_ends(const Vec2& a0, const Vec
   const Vec2 lo = a0.cwiseMin(a1).cwiseMin(b0).cwiseMin(b1);
   const Vec2 hi = a0.cwiseMax(a1).cwiseMax(b0).cwiseMax(b1);
   const Vec2 gap = (lo.cwiseMax(-hi)).cwiseMax(Vec2::Zero());
-  if (gap.x() >= r || gap.y() >= r || gap.squaredNorm() >= r * r) return {};
+  if (norm_at_least(gap, r)) return {};  // (r * r underflowing to 0 once let any gap pass here)
 
   ClearanceCertificate filtered;
   if (filtered_clearance(a0, a1, b0, b1, r, want_witness, filtered)) return filtered;

@@ -66,7 +66,9 @@ struct Wide {
 inline Wide wide(long double x) { return {x, x < 0 ? -x : x}; }
 inline Wide operator+(Wide a, Wide b) { return {a.v + b.v, a.mag + b.mag}; }
 inline Wide operator-(Wide a, Wide b) { return {a.v - b.v, a.mag + b.mag}; }
-inline Wide operator*(Wide a, Wide b) { return {a.v * b.v, a.mag * b.mag}; }
+// Products add the underflow allowance as Tracked's do (kMagUnderflow); where long double is 80-bit
+// the values here never come near its range's ends, elsewhere (long double = double) they may.
+inline Wide operator*(Wide a, Wide b) { return {a.v * b.v, a.mag * b.mag + std::numeric_limits<long double>::min()}; }
 int wide_sign(Wide a) {
   constexpr long double u = std::numeric_limits<long double>::epsilon() / 2;
   constexpr long double gamma = kErrorDepth * u / (1 - kErrorDepth * u);
@@ -82,7 +84,9 @@ struct ExactDoubles {
   bool exact = true;
   double mul(double a, double b) {
     const double p = a * b;
-    exact = exact && std::fma(a, b, -p) == 0;
+    // fma's remainder is itself exact only above 2^-969 (below, it can round to 0 and hide a
+    // rounded or flushed product): anything smaller that is not an exact zero counts as rounded.
+    exact = exact && std::fma(a, b, -p) == 0 && (std::abs(p) >= 0x1p-969 || a == 0 || b == 0);
     return p;
   }
   double add(double a, double b) {
@@ -213,7 +217,7 @@ Settled settle_stripped(const Ops& o, const typename Ops::Num* c, int n, bool wa
     Tracked sum{0, 0};
     for (int i = 0; i <= k; ++i) {
       const Tracked term = kBinomial[k][i] * power[i];
-      sum = sum + Tracked{term.v / kBinomial[n][i], term.mag / kBinomial[n][i]};
+      sum = sum + divided(term, kBinomial[n][i]);
     }
     bern[k] = sum;
   }
@@ -300,7 +304,8 @@ DeformationBound::DeformationBound(const Triangle& initial_leaders, double lambd
   exact->cg_wide[0] = c2_wide * (gx1 * gx1 + gy1 * gy1);
   exact->cg_wide[1] = c2_wide * (gx2 * gx2 + gy2 * gy2);
   exact->cg_wide[2] = c2_wide * (gx1 * gx2 + gy1 * gy2);
-  for (int k = 0; k < 3; ++k) exact->cg_is_double = exact->cg_is_double && equal(exact->cg[k], Dyadic(cg_[k].v));
+  for (int k = 0; k < 3; ++k)
+    exact->cg_is_double = exact->cg_is_double && std::isfinite(cg_[k].v) && equal(exact->cg[k], Dyadic(cg_[k].v));
   det0_sign_ = (g.x1 * g.y2 - g.x2 * g.y1).sign();
   exact_ = std::move(exact);
 }

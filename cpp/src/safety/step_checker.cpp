@@ -40,9 +40,7 @@ void swept_box(const Vec2* from3, const Vec2* to3, Vec2& lo, Vec2& hi) {
 // True when the boxes are proven at least r apart (false for any non-finite corner).
 bool boxes_apart(const Vec2& lo1, const Vec2& hi1, const Vec2& lo2, const Vec2& hi2, double r) {
   if (!(lo1.allFinite() && hi1.allFinite() && lo2.allFinite() && hi2.allFinite())) return false;
-  const Vec2 gap = (lo2 - hi1).cwiseMax(lo1 - hi2).cwiseMax(Vec2::Zero());
-  // A gap proven >= r on one axis needs no squaring (which could overflow).
-  return gap.x() >= r || gap.y() >= r || gap.squaredNorm() >= r * r;
+  return norm_at_least((lo2 - hi1).cwiseMax(lo1 - hi2).cwiseMax(Vec2::Zero()), r);  // rounded differences
 }
 
 // Lexicographic order of two point lists: true when b < a. Steps are certified in the order
@@ -449,8 +447,10 @@ double StepChecker::fill_margins(ConditionResult& r, const Vec2* from, const Vec
       const ClusterData& cd = clusters_[j];
       const Mat2 Q0 = jacobian(f, cd.D0_inv), E = jacobian(t, cd.D0_inv) - Q0;
       // Q = (leader differences) D0^-1: its entries carry the coordinates' rounding times |D0^-1|,
-      // and sigma_min that of |Q| (singular_values has no cancellation beyond it).
-      scale = 1.0 + 8.0 * scale * cd.D0_inv.cwiseAbs().maxCoeff() + Q0.cwiseAbs().sum() + E.cwiseAbs().sum();
+      // and sigma_min that of |Q| (singular_values has no cancellation beyond it). Scale-free (no
+      // "1 +" on the coordinates): a tiny triangle must not get a large allowance.
+      const double coordinates = std::max(max_abs_coordinate(f, 3), max_abs_coordinate(t, 3));
+      scale = 1.0 + 8.0 * coordinates * cd.D0_inv.cwiseAbs().maxCoeff() + Q0.cwiseAbs().sum() + E.cwiseAbs().sum();
       auto g = [&](double b) { return signed_sigma_min(Q0 + b * E) - cd.c; };
       if (paper)
         set_exact(g(0.0), g(1.0));

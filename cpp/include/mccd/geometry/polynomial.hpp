@@ -19,10 +19,17 @@ struct Polynomial {
 /// Bernstein coefficients of p on [0, 1] (same degree).
 std::array<double, kMaxDegree + 1> to_bernstein(const Polynomial& p);
 
+/// A product or quotient that underflows is off by up to half the smallest subnormal, an absolute
+/// error that a later product can scale up: so every product and quotient adds this to its `mag`
+/// (u times it is that half-subnormal), and the relative bound below then covers underflow too.
+/// (Sums of doubles are exact in the subnormal range: nothing to add.)
+constexpr double kMagUnderflow = std::numeric_limits<double>::min();
+
 /// A computed value with the magnitude that bounds its rounding error: `mag` is the same
-/// expression evaluated on the inputs' absolute values with every - turned into +. For an
-/// expression of +, -, * and divisions by exact constants with at most kErrorDepth roundings on
-/// any path, |v - exact| <= rounding_error_bound(mag) (the standard gamma_k bound).
+/// expression evaluated on the inputs' absolute values with every - turned into +, plus
+/// kMagUnderflow at each product and quotient. For an expression of +, -, * and divisions by exact
+/// constants with at most kErrorDepth roundings on any path, |v - exact| <= rounding_error_bound(mag)
+/// (the standard gamma_k bound).
 struct Tracked {
   double v = 0;
   double mag = 0;
@@ -30,8 +37,10 @@ struct Tracked {
 inline Tracked tracked_input(double x) { return {x, x < 0 ? -x : x}; }
 inline Tracked operator+(Tracked a, Tracked b) { return {a.v + b.v, a.mag + b.mag}; }
 inline Tracked operator-(Tracked a, Tracked b) { return {a.v - b.v, a.mag + b.mag}; }
-inline Tracked operator*(Tracked a, Tracked b) { return {a.v * b.v, a.mag * b.mag}; }
-inline Tracked operator*(double k, Tracked a) { return {k * a.v, (k < 0 ? -k : k) * a.mag}; }
+inline Tracked operator*(Tracked a, Tracked b) { return {a.v * b.v, a.mag * b.mag + kMagUnderflow}; }
+inline Tracked operator*(double k, Tracked a) { return {k * a.v, (k < 0 ? -k : k) * a.mag + kMagUnderflow}; }
+/// Division by an exact positive constant.
+inline Tracked divided(Tracked a, double k) { return {a.v / k, a.mag / k + kMagUnderflow}; }
 
 /// Roundings allowed on any path of a tracked expression (the deepest in mccd is ~20).
 constexpr int kErrorDepth = 24;
@@ -68,7 +77,7 @@ TrackedCoeffs bernstein_product(const TrackedCoeffs& p, const TrackedCoeffs& q) 
     Tracked s{0, 0};
     for (int i = (k - DQ > 0 ? k - DQ : 0); i <= (k < DP ? k : DP); ++i)
       s = s + (kBinomial[DP][i] * kBinomial[DQ][k - i]) * (p[i] * q[k - i]);
-    out[k] = {s.v / kBinomial[n][k], s.mag / kBinomial[n][k]};
+    out[k] = divided(s, kBinomial[n][k]);
   }
   return out;
 }
