@@ -515,7 +515,7 @@ def _check_cluster(
                         f"{base}.leaders.goal",
                         ErrorCode.GOAL_DEFORMATION,
                         f"cluster '{name}': the goal triangle deforms the start one to "
-                        f"lambda1 = {float(_core.singular_values(q)[0]):.6g} < lambda_min = {margins.lambda_min:.6g}",
+                        + _deformation_shortfall(float(_core.singular_values(q)[0]), margins.lambda_min),
                     )
                 )
 
@@ -546,6 +546,19 @@ def _check_cluster(
         weights=weights,
         margins=margins,
         stability=stability,
+    )
+
+
+def _deformation_shortfall(lambda1: float, lambda_min: float) -> str:
+    """"lambda1 = ... < lambda_min = ...", with all the digits and a hint when the two differ only by the
+    rounding of the coordinates (the bound is exact: docs/safety.md#exact-decisions)."""
+    if abs(lambda1 - lambda_min) > 1e-9 * lambda_min:
+        return f"lambda1 = {lambda1:.6g} < lambda_min = {lambda_min:.6g}"
+    return (
+        f"lambda1 a hair below lambda_min = {lambda_min!r} (floating point gives {lambda1!r}): the coordinates' "
+        "rounding changed an edge, and the deformation bound is decided exactly; give the goal exactly the start's "
+        "edges (a translation by an offset that keeps every coordinate exact, such as a multiple of 0.5), or a "
+        "lambda_min a little lower"
     )
 
 

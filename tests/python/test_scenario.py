@@ -13,6 +13,7 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 import mccd
+import mccd.scenario  # the module itself (format_path, MAX_FOLLOWERS): this file can run alone
 from scenario_helpers import SCENARIOS, START_A, set_at, shifted, tiny, write
 
 
@@ -569,3 +570,27 @@ def test_deeply_nested_toml_is_invalid_toml_not_a_recursion_error(nesting):
     with pytest.raises(mccd.ScenarioError, match="invalid TOML") as info:
         mccd.parse_scenario(nesting, "deep.toml")
     assert info.value.code == mccd.ErrorCode.TOML
+
+
+@pytest.mark.parametrize("offset", [0.1, 1.1])
+def test_a_goal_below_lambda_min_by_rounding_alone_says_so(offset):
+    # Issue 26: the deformation bound is exact, so with lambda_min = 1 a translation whose coordinates
+    # round (a grid at 0.1 + 10 k) leaves lambda1 a hair below 1. The message says why and what to do,
+    # instead of "lambda1 = 1 < lambda_min = 1".
+    data = tiny()
+    cluster = data["cluster"][0]
+    cluster["lambda_min"] = 1.0
+    del cluster["delta"]
+    data["grid"].update(x0=offset, y0=offset)
+    for key in ("start", "goal"):
+        cluster["leaders"][key] = [[x + offset, y + offset] for x, y in cluster["leaders"][key]]
+    cluster["followers"]["positions"] = [[x + offset, y + offset] for x, y in cluster["followers"]["positions"]]
+    with pytest.raises(mccd.ScenarioError) as info:
+        mccd.scenario_from_dict(data)
+    assert [i.code for i in info.value.issues] == [mccd.ErrorCode.GOAL_DEFORMATION]
+    assert "a hair below lambda_min = 1.0" in str(info.value) and "rounding" in str(info.value)
+    # On an exact grid the same translation is valid.
+    exact = tiny()
+    exact["cluster"][0]["lambda_min"] = 1.0
+    del exact["cluster"][0]["delta"]
+    mccd.scenario_from_dict(exact)
