@@ -550,8 +550,8 @@ def _check_cluster(
 
 
 def _deformation_shortfall(lambda1: float, lambda_min: float) -> str:
-    """"lambda1 = ... < lambda_min = ...", with all the digits and a hint when the two differ only by the
-    rounding of the coordinates (the bound is exact: docs/safety.md#exact-decisions)."""
+    """The message's "lambda1 = ... < lambda_min = ...", with all the digits and a hint when the two differ
+    only by the rounding of the coordinates (the bound is exact: docs/safety.md#exact-decisions)."""
     if abs(lambda1 - lambda_min) > 1e-9 * lambda_min:
         return f"lambda1 = {lambda1:.6g} < lambda_min = {lambda_min:.6g}"
     return (
