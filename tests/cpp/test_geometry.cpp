@@ -119,11 +119,20 @@ TEST_CASE("moving segment: a clearance whose square underflows is not waved thro
   // r * r underflows to 0, which once made the bounding-box test accept any gap (0 >= 0).
   const Vec2 a(1, 0), b(-1e30, 1e-140);
   CHECK_FALSE(moving_segment_clears_origin_ends(a, a, b, b, 1e-163).holds);
-  // norm_at_least keeps a margin for rounding and refuses what it cannot square.
-  CHECK(norm_at_least(Vec2(3, 4), 4.999));
-  CHECK_FALSE(norm_at_least(Vec2(3, 4), 5.0));  // exactly 5: within the rounding margin, not proven
-  CHECK_FALSE(norm_at_least(Vec2(0, 0), 1e-163));
-  CHECK_FALSE(norm_at_least(Vec2(1e160, 0), 1e200));
-  CHECK(norm_at_least(Vec2(1e200, 0), 1e160));
-  CHECK_FALSE(norm_at_least(Vec2(std::nan(""), 1), 0.5));
+  // norm_at_least decides an exact gap exactly (a grid touch is accepted), keeps a margin for a
+  // rounded one, and refuses what it cannot square.
+  CHECK(norm_at_least(Vec2(3, 4), 5.0, true));
+  CHECK_FALSE(norm_at_least(Vec2(3, 4), 5.0, false));  // a rounded gap exactly at 5: not proven
+  CHECK(norm_at_least(Vec2(3, 4), 4.999, false));
+  CHECK_FALSE(norm_at_least(Vec2(3, 4), std::nextafter(5.0, 6.0), true));
+  CHECK_FALSE(norm_at_least(Vec2(0.1, 0.2), std::sqrt(0.05), true));  // squares round: the margin decides
+  CHECK_FALSE(norm_at_least(Vec2(0, 0), 1e-163, true));
+  CHECK_FALSE(norm_at_least(Vec2(1e160, 0), 1e200, true));
+  CHECK(norm_at_least(Vec2(1e200, 0), 1e160, false));
+  CHECK_FALSE(norm_at_least(Vec2(std::nan(""), 1), 0.5, true));
+  bool exact = true;
+  CHECK(difference(40.0, 10.0, &exact) == 30.0);
+  CHECK(exact);
+  difference(1.0, 1e-30, &exact);
+  CHECK_FALSE(exact);
 }

@@ -122,7 +122,8 @@ ClearanceCertificate moving_segment_clears_origin_ends(const Vec2& a0, const Vec
   const Vec2 lo = a0.cwiseMin(a1).cwiseMin(b0).cwiseMin(b1);
   const Vec2 hi = a0.cwiseMax(a1).cwiseMax(b0).cwiseMax(b1);
   const Vec2 gap = (lo.cwiseMax(-hi)).cwiseMax(Vec2::Zero());
-  if (norm_at_least(gap, r)) return {};  // (r * r underflowing to 0 once let any gap pass here)
+  if (norm_at_least(gap, r, true))
+    return {};  // min/max of the inputs: exact (r * r underflowing to 0 once let any gap pass)
 
   ClearanceCertificate filtered;
   if (filtered_clearance(a0, a1, b0, b1, r, want_witness, filtered)) return filtered;

@@ -40,7 +40,13 @@ void swept_box(const Vec2* from3, const Vec2* to3, Vec2& lo, Vec2& hi) {
 // True when the boxes are proven at least r apart (false for any non-finite corner).
 bool boxes_apart(const Vec2& lo1, const Vec2& hi1, const Vec2& lo2, const Vec2& hi2, double r) {
   if (!(lo1.allFinite() && hi1.allFinite() && lo2.allFinite() && hi2.allFinite())) return false;
-  return norm_at_least((lo2 - hi1).cwiseMax(lo1 - hi2).cwiseMax(Vec2::Zero()), r);  // rounded differences
+  bool exact = true;
+  Vec2 gap;
+  for (int a = 0; a < 2; ++a) {
+    const double d1 = difference(lo2[a], hi1[a], &exact), d2 = difference(lo1[a], hi2[a], &exact);
+    gap[a] = std::max({d1, d2, 0.0});
+  }
+  return norm_at_least(gap, r, exact);
 }
 
 // Lexicographic order of two point lists: true when b < a. Steps are certified in the order
