@@ -40,13 +40,16 @@ void swept_box(const Vec2* from3, const Vec2* to3, Vec2& lo, Vec2& hi) {
 // True when the boxes are proven at least r apart (false for any non-finite corner).
 bool boxes_apart(const Vec2& lo1, const Vec2& hi1, const Vec2& lo2, const Vec2& hi2, double r) {
   if (!(lo1.allFinite() && hi1.allFinite() && lo2.allFinite() && hi2.allFinite())) return false;
+  const Vec2 gap = (lo2 - hi1).cwiseMax(lo1 - hi2).cwiseMax(Vec2::Zero());
+  if (norm_at_least(gap, r, false)) return true;
+  if (gap.x() < 0.5 * r && gap.y() < 0.5 * r) return false;  // |gap| < 0.71 r: no touch (overlaps land here)
+  // A gap within rounding of r may be an exact touch: it counts as one when its differences were exact.
   bool exact = true;
-  Vec2 gap;
   for (int a = 0; a < 2; ++a) {
-    const double d1 = difference(lo2[a], hi1[a], &exact), d2 = difference(lo1[a], hi2[a], &exact);
-    gap[a] = std::max({d1, d2, 0.0});
+    difference(lo2[a], hi1[a], &exact);
+    difference(lo1[a], hi2[a], &exact);
   }
-  return norm_at_least(gap, r, exact);
+  return exact && norm_at_least(gap, r, true);
 }
 
 // Lexicographic order of two point lists: true when b < a. Steps are certified in the order

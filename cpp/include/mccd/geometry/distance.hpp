@@ -21,26 +21,26 @@ bool convex_polygons_overlap(const Vec2* a, int na, const Vec2* b, int nb);
 /// smallest vertex-to-edge distance (the distance of disjoint convex polygons is attained there).
 double convex_polygon_distance(const Vec2* a, int na, const Vec2* b, int nb);
 
-/// Whether |gap| >= r is proven in floating point. `gap_exact`: the gap's components are exact
-/// (not rounded differences); then an exact touch (|gap| = r on a grid) is accepted, since the
-/// comparisons are exact when no square or sum rounds (checked with fma and TwoSum). Otherwise the
-/// comparisons keep a margin of 8 ulps for the roundings of the gap, the squares and their sum.
-/// False for anything not finite, and where r * r could underflow or overflow.
+/// Whether |gap| >= r is proven in floating point. The comparisons keep a margin of 8 ulps for the
+/// roundings of the gap (a rounded difference), the squares and their sum. With `gap_exact` (the
+/// gap's components are exact, not rounded differences) a gap within that margin of r is compared
+/// exactly when no square or sum rounds (fma and TwoSum say so): an exact touch, |gap| = r on a
+/// grid, is accepted. False for anything not finite, and where r * r could underflow or overflow.
 inline bool norm_at_least(const Vec2& gap, double r, bool gap_exact) {
   constexpr double slack = 1 + 8 * std::numeric_limits<double>::epsilon();
   if (!(gap.allFinite() && std::isfinite(r))) return false;
-  const double r_sq = r * r;
-  if (gap_exact) {
-    if (gap.x() >= r || gap.y() >= r) return true;
-    const double xx = gap.x() * gap.x(), yy = gap.y() * gap.y(), sum = xx + yy, bb = sum - xx;
-    const bool exact = std::fma(gap.x(), gap.x(), -xx) == 0 && std::fma(gap.y(), gap.y(), -yy) == 0 &&
-                       std::fma(r, r, -r_sq) == 0 && (xx - (sum - bb)) + (yy - bb) == 0 &&
-                       (xx == 0 || xx >= 0x1p-969) && (yy == 0 || yy >= 0x1p-969) && r_sq >= 0x1p-969;
-    if (exact) return sum >= r_sq;
-  }
   if (gap.x() >= r * slack || gap.y() >= r * slack) return true;  // one axis is enough (no squaring)
+  const double r_sq = r * r;
   if (!(r_sq >= 0x1p-900 && r_sq < 0x1p900)) return false;
-  return gap.squaredNorm() >= r_sq * slack;
+  const double sum = gap.squaredNorm();
+  if (sum >= r_sq * slack) return true;
+  if (!gap_exact || sum < r_sq * (2 - slack)) return false;  // clearly short: no exact test needed
+  if (gap.x() >= r || gap.y() >= r) return true;
+  const double xx = gap.x() * gap.x(), yy = gap.y() * gap.y(), bb = sum - xx;
+  const bool exact = std::fma(gap.x(), gap.x(), -xx) == 0 && std::fma(gap.y(), gap.y(), -yy) == 0 &&
+                     std::fma(r, r, -r_sq) == 0 && (xx - (sum - bb)) + (yy - bb) == 0 && (xx == 0 || xx >= 0x1p-969) &&
+                     (yy == 0 || yy >= 0x1p-969);
+  return exact && sum >= r_sq;
 }
 
 /// a - b, and whether it is exact (TwoSum's error term is 0).
