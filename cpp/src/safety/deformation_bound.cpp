@@ -8,6 +8,7 @@
 #include <utility>
 
 #include "mccd/geometry/dyadic.hpp"
+#include "mccd/geometry/error_free.hpp"
 #include "mccd/geometry/exact_polynomial.hpp"
 
 namespace mccd {
@@ -77,21 +78,19 @@ int wide_sign(Wide a) {
   return a.v > err ? 1 : (a.v < -err ? -1 : 2);
 }
 
-// Double arithmetic that records whether every operation was exact (fma gives a product's error,
-// the TwoSum identity a sum's): grid coordinates and a dyadic lambda_min make every value a
-// small dyadic number, so the float result is exact and its sign, zero included, is decided.
+// Double arithmetic that records whether every operation was exact (geometry/error_free.hpp):
+// grid coordinates and a dyadic lambda_min make every value a small dyadic number, so the float
+// result is exact and its sign, zero included, is decided.
 struct ExactDoubles {
   bool exact = true;
   double mul(double a, double b) {
     const double p = a * b;
-    // fma's remainder is itself exact only above 2^-969 (below, it can round to 0 and hide a
-    // rounded or flushed product): anything smaller that is not an exact zero counts as rounded.
-    exact = exact && std::fma(a, b, -p) == 0 && (std::abs(p) >= 0x1p-969 || a == 0 || b == 0);
+    exact = exact && product_exact(a, b, p);
     return p;
   }
   double add(double a, double b) {
-    const double s = a + b, bb = s - a;
-    exact = exact && (a - (s - bb)) + (b - bb) == 0;
+    const double s = a + b;
+    exact = exact && sum_error(a, b, s) == 0;
     return s;
   }
   double sub(double a, double b) { return add(a, -b); }
@@ -396,8 +395,7 @@ DeformationVerdict DeformationBound::exact_ends(const Polynomials& polys, const 
   auto same_edge = [&](int l, int axis) {
     const double a = from3[l][axis], b = -from3[0][axis], c = to3[l][axis], d = -to3[0][axis];
     const double s1 = a + b, s2 = c + d;
-    const double bb1 = s1 - a, bb2 = s2 - c;
-    return s1 == s2 && (a - (s1 - bb1)) + (b - bb1) == (c - (s2 - bb2)) + (d - bb2);
+    return s1 == s2 && sum_error(a, b, s1) == sum_error(c, d, s2);
   };
   if (same_edge(1, 0) && same_edge(1, 1) && same_edge(2, 0) && same_edge(2, 1))
     return {true, -1.0, true, DecisionStage::ExactEnds};

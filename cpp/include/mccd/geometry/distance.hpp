@@ -4,6 +4,7 @@
 #include <limits>
 
 #include "mccd/core/types.hpp"
+#include "mccd/geometry/error_free.hpp"
 
 namespace mccd {
 
@@ -36,17 +37,16 @@ inline bool norm_at_least(const Vec2& gap, double r, bool gap_exact) {
   if (sum >= r_sq * slack) return true;
   if (!gap_exact || sum < r_sq * (2 - slack)) return false;  // clearly short: no exact test needed
   if (gap.x() >= r || gap.y() >= r) return true;
-  const double xx = gap.x() * gap.x(), yy = gap.y() * gap.y(), bb = sum - xx;
-  const bool exact = std::fma(gap.x(), gap.x(), -xx) == 0 && std::fma(gap.y(), gap.y(), -yy) == 0 &&
-                     std::fma(r, r, -r_sq) == 0 && (xx - (sum - bb)) + (yy - bb) == 0 && (xx == 0 || xx >= 0x1p-969) &&
-                     (yy == 0 || yy >= 0x1p-969);
-  return exact && sum >= r_sq;
+  const double xx = gap.x() * gap.x(), yy = gap.y() * gap.y(), exact_sum = xx + yy;
+  const bool exact = product_exact(gap.x(), gap.x(), xx) && product_exact(gap.y(), gap.y(), yy) &&
+                     product_exact(r, r, r_sq) && sum_error(xx, yy, exact_sum) == 0;
+  return exact && exact_sum >= r_sq;
 }
 
 /// a - b, and whether it is exact (TwoSum's error term is 0).
 inline double difference(double a, double b, bool* exact) {
-  const double d = a - b, bb = d - a;
-  *exact = *exact && (a - (d - bb)) + (-b - bb) == 0;
+  const double d = a - b;
+  *exact = *exact && sum_error(a, -b, d) == 0;
   return d;
 }
 
